@@ -1,0 +1,1 @@
+# The case-directory tools (generateGradation, packBed, ...) are added here as they arrive.

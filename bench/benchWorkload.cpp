@@ -1,0 +1,147 @@
+// benchWorkload: the shared peer benchmark (../shared/bench/peers/WORKLOAD.md) on the BallastDEM engine.
+//
+// Usage: benchWorkload [-input FILE] [-box LX LY LZ] [-threads N] [-steps N] [-relax N] [-energy 0|1]
+//
+// A settled bed of equal spheres, linear contact kn = kt = 1e8 N/m per contact, friction 0.5, normal
+// dashpot for restitution 0.5, six flat walls with the same law, gravity, dt = 1e-6 s, skin 0.002 m.
+// Prints the timed step loop's throughput (sphere-steps per second) and a checksum of the final state,
+// which must not change with the thread count.
+#include "bdem/base/Error.h"
+#include "bdem/base/Log.h"
+#include "bdem/core/Simulation.h"
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+using bdem::core::Vec3;
+
+namespace {
+
+struct Options {
+    std::string input = BDEM_DEFAULT_BENCH_INPUT;
+    Vec3 box = Vec3(1.1, 0.88, 0.3);
+    int threads = 1;
+    long steps = 5000;
+    long relax = 0;
+    bool energy = false;
+};
+
+[[noreturn]] void usage(const std::string& problem) {
+    std::cerr << "benchWorkload: " << problem
+              << "\nusage: benchWorkload [-input FILE] [-box LX LY LZ] [-threads N] [-steps N] [-relax N] "
+                 "[-energy 0|1]\n";
+    std::exit(1);
+}
+
+Options parse(int argc, char** argv) {
+    Options o;
+    for (int k = 1; k < argc; ++k) {
+        const std::string a = argv[k];
+        auto next = [&]() -> std::string {
+            if (k + 1 >= argc) usage("missing value after " + a);
+            return argv[++k];
+        };
+        try {
+            if (a == "-input") o.input = next();
+            else if (a == "-box") {
+                for (int d = 0; d < 3; ++d) o.box[d] = std::stod(next());
+            } else if (a == "-threads") o.threads = std::stoi(next());
+            else if (a == "-steps") o.steps = std::stol(next());
+            else if (a == "-relax") o.relax = std::stol(next());
+            else if (a == "-energy") o.energy = std::stoi(next()) != 0;
+            else if (a == "-help" || a == "--help") usage("help");
+            else usage("unknown option " + a);
+        } catch (const std::logic_error&) {
+            usage("bad number for " + a);
+        }
+    }
+    if (o.threads < 1 || o.steps < 1 || o.relax < 0) usage("threads and steps must be >= 1, relax >= 0");
+    return o;
+}
+
+std::uint64_t fnv1a(std::uint64_t hash, const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t k = 0; k < bytes; ++k) hash = (hash ^ p[k]) * 1099511628211ull;
+    return hash;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    const Options opt = parse(argc, argv);
+    try {
+        bdem::core::Simulation sim;
+        bdem::core::Settings settings;
+        settings.gravity = Vec3(0, 0, -9.81);
+        settings.neighbourSkin = 0.002;
+        settings.stiffnessConvention = bdem::core::StiffnessConvention::PerContact;
+        settings.threads = opt.threads;
+        settings.trackEnergy = opt.energy;
+        sim.setSettings(settings);
+
+        bdem::core::Material grain;
+        grain.name = "benchSphere";
+        grain.normalStiffness = grain.shearStiffness = 1e8;
+        grain.friction = 0.5;
+        grain.density = 2600;
+        grain.normalRestitution = 0.5;
+        const int material = sim.addMaterial(grain);
+
+        std::ifstream in(opt.input);
+        if (!in) usage("cannot open input file '" + opt.input + "'");
+        std::string line;
+        long lineNo = 0;
+        while (std::getline(in, line)) {
+            ++lineNo;
+            if (line.empty() || line[0] == '#') continue;
+            std::istringstream fields(line);
+            double x, y, z, r, vx, vy, vz;
+            if (!(fields >> x >> y >> z >> r >> vx >> vy >> vz))
+                usage(opt.input + ":" + std::to_string(lineNo) + ": expected 'x y z r vx vy vz'");
+            sim.addSphere(Vec3(x, y, z), r, material, Vec3(vx, vy, vz));
+        }
+        bdem::core::WallMaterial wall;
+        wall.normalStiffness = wall.shearStiffness = 1e8;
+        wall.friction = 0.5;
+        wall.normalRestitution = 0.5;
+        for (int d = 0; d < 3; ++d) {
+            Vec3 normal = Vec3::Zero();
+            normal[d] = 1;
+            sim.addPlane(std::string("low") + "xyz"[d], Vec3::Zero(), normal, wall);
+            Vec3 top = Vec3::Zero();
+            top[d] = opt.box[d];
+            sim.addPlane(std::string("high") + "xyz"[d], top, -normal, wall);
+        }
+        sim.setTimeStep(1e-6);
+        std::printf("spheres %zu, threads %d, steps %ld (relax %ld), critical step %.3g s, energy %s\n",
+                    sim.sphereCount(), opt.threads, opt.steps, opt.relax, sim.criticalTimeStep(),
+                    opt.energy ? "on" : "off");
+        if (opt.relax > 0) sim.step(opt.relax);
+        const std::int64_t buildsBefore = sim.neighbourBuilds();
+        bdem::Stopwatch clock;
+        sim.step(opt.steps);
+        const double seconds = clock.seconds();
+
+        std::uint64_t hash = 1469598103934665603ull;
+        for (std::size_t s = 0; s < sim.sphereCount(); ++s) {
+            hash = fnv1a(hash, sim.positions()[s].data(), 3 * sizeof(double));
+            hash = fnv1a(hash, sim.velocities()[s].data(), 3 * sizeof(double));
+            hash = fnv1a(hash, sim.angularVelocities()[s].data(), 3 * sizeof(double));
+        }
+        const auto stats = sim.contactStatistics();
+        std::printf("loop %.3f s, neighbour rebuilds %lld, contacts %zu sphere + %zu wall, floor force %.6g N\n",
+                    seconds, static_cast<long long>(sim.neighbourBuilds() - buildsBefore), stats.sphereContacts,
+                    stats.wallContacts, sim.walls()[4].force.z());
+        std::printf("throughput %.6g\n", static_cast<double>(sim.sphereCount()) * static_cast<double>(opt.steps) / seconds);
+        std::printf("checksum %016llx\n", static_cast<unsigned long long>(hash));
+    } catch (const bdem::Error& e) {
+        std::cerr << "benchWorkload: " << e.what() << '\n';
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,8 @@
+add_library(bdem_base
+  src/Error.cpp
+  src/Log.cpp
+)
+add_library(bdem::base ALIAS bdem_base)
+target_include_directories(bdem_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(bdem_base PUBLIC cxx_std_20)
+bdem_set_warnings(bdem_base)

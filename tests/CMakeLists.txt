@@ -1,0 +1,12 @@
+include(GoogleTest)
+# bdem_add_gtest(name LABEL label SOURCES ...): one gtest executable, its tests registered with ctest.
+function(bdem_add_gtest name)
+  cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  bdem_set_warnings(${name})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+endfunction()
+add_subdirectory(unit)
+add_subdirectory(physics)

@@ -1,0 +1,81 @@
+#pragma once
+// Small scene builders shared by the engine tests. Random numbers come from raw mt19937_64 bits so that
+// scenes are the same with every standard library.
+
+#include "bdem/core/Simulation.h"
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+namespace bdem::test {
+
+using core::Vec3;
+
+/// Uniform double in [lo, hi) from raw generator bits.
+inline double uniform(std::mt19937_64& rng, double lo, double hi) {
+    return lo + (hi - lo) * static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0);
+}
+
+inline core::Material material(double kn, double ks, double mu, double density = 2600.0, double restitution = 1.0) {
+    core::Material m;
+    m.name = "test";
+    m.normalStiffness = kn;
+    m.shearStiffness = ks;
+    m.friction = mu;
+    m.density = density;
+    m.normalRestitution = restitution;
+    return m;
+}
+
+inline core::WallMaterial wallMaterial(double kn, double ks, double mu, double restitution = 1.0) {
+    core::WallMaterial w;
+    w.name = "testWall";
+    w.normalStiffness = kn;
+    w.shearStiffness = ks;
+    w.friction = mu;
+    w.normalRestitution = restitution;
+    return w;
+}
+
+inline core::Settings settings(Vec3 gravity = Vec3::Zero(), double alpha = 0.0, int threads = 1) {
+    core::Settings s;
+    s.gravity = gravity;
+    s.localDamping = alpha;
+    s.threads = threads;
+    s.stiffnessConvention = core::StiffnessConvention::PerContact;
+    return s;
+}
+
+/// The six walls of the box [lo, hi].
+inline void addBox(core::Simulation& sim, const Vec3& lo, const Vec3& hi, const core::WallMaterial& wall) {
+    for (int d = 0; d < 3; ++d) {
+        Vec3 normal = Vec3::Zero();
+        normal[d] = 1.0;
+        sim.addPlane("low" + std::to_string(d), lo, normal, wall);
+        sim.addPlane("high" + std::to_string(d), hi, -normal, wall);
+    }
+}
+
+/// Spheres on a jittered cubic lattice of n^3 sites with spacing `spacing`, radii uniform in
+/// [rMin, rMax], random velocities up to `speed`, starting at `origin`. No two overlap when
+/// 2 rMax + 2 jitter < spacing. Returns the first sphere index.
+inline int addLattice(core::Simulation& sim, int material, int nx, int ny, int nz, const Vec3& origin,
+                      double spacing, double rMin, double rMax, double jitter, double speed, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    int first = -1;
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) {
+                const Vec3 site = origin + spacing * Vec3(i, j, k);
+                const Vec3 offset(uniform(rng, -jitter, jitter), uniform(rng, -jitter, jitter),
+                                  uniform(rng, -jitter, jitter));
+                const Vec3 velocity(uniform(rng, -speed, speed), uniform(rng, -speed, speed),
+                                    uniform(rng, -speed, speed));
+                const int s = sim.addSphere(site + offset, uniform(rng, rMin, rMax), material, velocity);
+                if (first < 0) first = s;
+            }
+    return first;
+}
+
+} // namespace bdem::test
