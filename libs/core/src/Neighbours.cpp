@@ -165,8 +165,36 @@ void Simulation::buildNeighbours() {
     }
 
     buildWallCandidates();
+    balanceWork();
     posAtBuild_ = pos_;
     for (Wall& wall : walls_) wall.displacementSinceBuild = Vec3::Zero();
+}
+
+void Simulation::balanceWork() {
+    // Costs in rough units of one candidate pair; the split changes no result, only who computes what.
+    const std::size_t n = radius_.size();
+    const int threads = settings_.threads;
+    auto split = [&](std::vector<std::size_t>& out, auto&& cost) {
+        double total = 0;
+        for (std::size_t s = 0; s < n; ++s) total += cost(s);
+        out.assign(static_cast<std::size_t>(threads) + 1, n);
+        out[0] = 0;
+        double running = 0;
+        int next = 1;
+        for (std::size_t s = 0; s < n && next < threads; ++s) {
+            running += cost(s);
+            while (next < threads && running >= total * next / threads) out[next++] = s + 1;
+        }
+    };
+    split(forceSplit_, [&](std::size_t s) {
+        return 1.0 + (pairStart_[s + 1] - pairStart_[s]) + 1.5 * (wallStart_[s + 1] - wallStart_[s]);
+    });
+    split(gatherSplit_, [&](std::size_t s) { return 2.0 + 0.5 * (revStart_[s + 1] - revStart_[s]); });
+}
+
+std::pair<std::size_t, std::size_t> Simulation::rowsOf(const std::vector<std::size_t>& split, int t, int nt) const {
+    if (static_cast<int>(split.size()) == nt + 1) return {split[t], split[t + 1]};
+    return blockOf(radius_.size(), t, nt); // the runtime gave fewer threads than asked: plain blocks
 }
 
 void Simulation::buildWallCandidates() {

@@ -34,10 +34,12 @@ void Simulation::setSettings(const Settings& s) {
     if (s.neighbourSkin != settings_.neighbourSkin || s.stiffnessConvention != settings_.stiffnessConvention)
         ready_ = false;
     const bool gravityChanged = s.gravity != settings_.gravity;
+    const bool threadsChanged = s.threads != settings_.threads;
     if (s.trackEnergy && !settings_.trackEnergy) ready_ = false; // allocate the ledger's arrays
     settings_ = s;
     lawsDirty_ = true;
     if (gravityChanged && energyStarted_ && ready_) rebaselineEnergy();
+    if (threadsChanged && ready_) balanceWork();
 }
 
 int Simulation::addMaterial(const Material& material) {

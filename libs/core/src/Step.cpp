@@ -69,7 +69,6 @@ template <bool kDashpot, bool kEnergy>
 
 template <bool kBonds, bool kDashpot, bool kEnergy>
 void Simulation::computePairForces() {
-    const std::size_t n = radius_.size();
     const std::size_t materialCount = materials_.size();
     const double dt = dt_;
     const double maxOverlap = settings_.maxOverlapRatio;
@@ -81,8 +80,8 @@ void Simulation::computePairForces() {
     {
         const int t = omp_get_thread_num();
         OverlapAlarm alarm;
-#pragma omp for schedule(static)
-        for (std::size_t i = 0; i < n; ++i) {
+        const auto [rowBegin, rowEnd] = rowsOf(forceSplit_, t, omp_get_num_threads());
+        for (std::size_t i = rowBegin; i < rowEnd; ++i) {
             const Vec3 xi = pos_[i], vi = vel_[i], wi = omega_[i];
             const double ri = radius_[i];
             const double rootMi = kDashpot ? std::sqrt(sphereMass_[i]) : 0.0;
@@ -244,7 +243,6 @@ void Simulation::computePairForces() {
 }
 
 void Simulation::gatherAndIntegrate() {
-    const std::size_t n = radius_.size();
     const double dt = dt_;
     const double alpha = settings_.localDamping;
     const Vec3 g = settings_.gravity;
@@ -254,8 +252,10 @@ void Simulation::gatherAndIntegrate() {
     const bool bounded = (domainMin.array() > -INFINITY).any() || (domainMax.array() < INFINITY).any();
     bool rebuild = false, broken = false;
 
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) reduction(|| : rebuild, broken)
-    for (std::size_t j = 0; j < n; ++j) {
+#pragma omp parallel num_threads(settings_.threads) reduction(|| : rebuild, broken)
+    {
+    const auto [rowBegin, rowEnd] = rowsOf(gatherSplit_, omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t j = rowBegin; j < rowEnd; ++j) {
         Vec3 f = force_[j], t = torque_[j];
         for (int q = revStart_[j]; q < revStart_[j + 1]; ++q) {
             const std::int32_t p = revPair_[q];
@@ -309,6 +309,7 @@ void Simulation::gatherAndIntegrate() {
         if (bounded)
             broken = broken || x.x() < domainMin.x() || x.y() < domainMin.y() || x.z() < domainMin.z() ||
                      x.x() > domainMax.x() || x.y() > domainMax.y() || x.z() > domainMax.z();
+    }
     }
     if (rebuild) needsRebuild_ = true;
     if (broken) bodiesInvalid_ = true;

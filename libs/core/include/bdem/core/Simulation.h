@@ -253,6 +253,10 @@ private:
     template <bool kBonds, bool kDashpot, bool kEnergy>
     void computePairForces();
     void gatherAndIntegrate();
+    /// Split [0, n) into `threads` blocks of about equal work, from a per-item cost prefix sum.
+    void balanceWork();
+    /// The block of rows thread t of nt works on in the force (or gather) pass.
+    std::pair<std::size_t, std::size_t> rowsOf(const std::vector<std::size_t>& split, int t, int nt) const;
     void integrateClumps();
     void updateWalls();
     void checkGuardsAfterStep();
@@ -311,6 +315,8 @@ private:
     std::vector<Vec3> pairForce_;  ///< force on i, last step
     std::vector<Vec3> pairTorqueJ_; ///< torque on j about its centre, last step
     std::vector<std::int32_t> revStart_, revPair_; ///< per sphere j: pairs (i, j) with i < j
+
+    std::vector<std::size_t> forceSplit_, gatherSplit_; ///< work-balanced row blocks per thread
 
     // wall contacts, CSR by sphere
     std::vector<std::int32_t> wallStart_;
