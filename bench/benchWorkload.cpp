@@ -118,9 +118,11 @@ int main(int argc, char** argv) {
             sim.addPlane(std::string("high") + "xyz"[d], top, -normal, wall);
         }
         sim.setTimeStep(1e-6);
-        std::printf("spheres %zu, threads %d, steps %ld (relax %ld), critical step %.3g s, energy %s\n",
-                    sim.sphereCount(), opt.threads, opt.steps, opt.relax, sim.criticalTimeStep(),
-                    opt.energy ? "on" : "off");
+        const double critical = sim.criticalTimeStep();
+        std::printf("spheres %zu, threads %d, steps %ld (relax %ld), energy ledger %s\n", sim.sphereCount(),
+                    opt.threads, opt.steps, opt.relax, opt.energy ? "on" : "off");
+        std::printf("time step %.3g s = %.2f of the critical step %.3g s\n", sim.timeStep(),
+                    sim.timeStep() / critical, critical);
         if (opt.relax > 0) sim.step(opt.relax);
         const std::int64_t buildsBefore = sim.neighbourBuilds();
         bdem::Stopwatch clock;

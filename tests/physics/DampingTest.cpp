@@ -15,12 +15,8 @@ namespace {
 double energyRatioPerCycle(double alpha) {
     core::Simulation sim;
     sim.setSettings(settings(Vec3::Zero(), alpha));
-    const double k = 1e6, r = 0.01;
-    const int m = sim.addMaterial(material(2 * k, 2 * k, 0.5));
-    const int anchor = sim.addSphere(Vec3::Zero(), r, m);
-    const int mass = sim.addSphere(Vec3(2 * r, 0, 0), r, m, Vec3(0.1, 0, 0));
-    sim.setSphereDofs(anchor, core::FixAll);
-    sim.addBond(anchor, mass, core::BondStrength{1e30, 1e30});
+    const double r = 0.01;
+    const int mass = addBondedOscillator(sim, 2e6, r, Vec3(0.1, 0, 0));
     sim.setTimeStep(0.005 * sim.criticalTimeStep());
     std::vector<double> peaks;
     double previous = 0, beforePrevious = 0;

@@ -112,12 +112,7 @@ namespace {
 /// For this system the computed critical step is exact.
 void buildOscillator(core::Simulation& sim) {
     sim.setSettings(settings());
-    const double k = 1e6, r = 0.01;
-    const int m = sim.addMaterial(material(2 * k, 2 * k, 0.5));
-    const int anchor = sim.addSphere(Vec3::Zero(), r, m);
-    const int mover = sim.addSphere(Vec3(2 * r, 0, 0), r, m, Vec3(0.01, 0.01, 0.0));
-    sim.setSphereDofs(anchor, core::FixAll);
-    sim.addBond(anchor, mover, core::BondStrength{1e30, 1e30});
+    addBondedOscillator(sim, 2e6, 0.01, Vec3(0.01, 0.01, 0.0));
 }
 } // namespace
 

@@ -78,4 +78,15 @@ inline int addLattice(core::Simulation& sim, int material, int nx, int ny, int n
     return first;
 }
 
+/// A sphere on an unbreakable bond of contact stiffness k to a fixed anchor sphere, started at
+/// `velocity`: a one-body oscillator whose critical step the engine computes exactly. Returns the mover.
+inline int addBondedOscillator(core::Simulation& sim, double k, double r, const Vec3& velocity) {
+    const int m = sim.addMaterial(material(k, k, 0.5));
+    const int anchor = sim.addSphere(Vec3::Zero(), r, m);
+    const int mover = sim.addSphere(Vec3(2 * r, 0, 0), r, m, velocity);
+    sim.setSphereDofs(anchor, core::FixAll);
+    sim.addBond(anchor, mover, core::BondStrength{1e30, 1e30});
+    return mover;
+}
+
 } // namespace bdem::test
