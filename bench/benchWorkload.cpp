@@ -139,6 +139,12 @@ int main(int argc, char** argv) {
         std::printf("loop %.3f s, neighbour rebuilds %lld, contacts %zu sphere + %zu wall, floor force %.6g N\n",
                     seconds, static_cast<long long>(sim.neighbourBuilds() - buildsBefore), stats.sphereContacts,
                     stats.wallContacts, sim.walls()[4].force.z());
+        if (opt.energy) {
+            const auto e = sim.energy();
+            std::printf("energy: kinetic %.4g J, strain %.4g J, dashpot loss %.4g J, friction loss %.4g J, "
+                        "residual %.3g J\n",
+                        e.kinetic, e.contactStrain, e.dashpotDissipated, e.frictionDissipated, e.residual());
+        }
         std::printf("throughput %.6g\n", static_cast<double>(sim.sphereCount()) * static_cast<double>(opt.steps) / seconds);
         std::printf("checksum %016llx\n", static_cast<unsigned long long>(hash));
     } catch (const bdem::Error& e) {

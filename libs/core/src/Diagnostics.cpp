@@ -99,7 +99,7 @@ EnergyLedger Simulation::energy() const {
     const std::size_t n = radius_.size();
     const std::size_t materialCount = materials_.size();
     const Vec3 g = settings_.gravity;
-    const bool shadow = settings_.trackEnergy && velPrev_.size() == n && steps_ > 0;
+    const bool shadow = settings_.trackEnergy && velPrev_.size() == n && steps_ > 0 && previousKeptAt_ == steps_;
     // positions at the last force evaluation (see the note on velPrev_)
     std::vector<Vec3> x(n);
     for (std::size_t s = 0; s < n; ++s) {

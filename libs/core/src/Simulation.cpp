@@ -233,7 +233,7 @@ void Simulation::setSphereVelocity(int s, const Vec3& velocity, const Vec3& angu
 }
 
 double Simulation::freeKineticEnergyOfSphere(int s) const {
-    const bool shadow = velPrev_.size() == radius_.size();
+    const bool shadow = velPrev_.size() == radius_.size() && (previousKeptAt_ == steps_ || steps_ == 0);
     const Vec3& v = vel_[s];
     const Vec3& w = omega_[s];
     const Vec3& vOld = shadow ? velPrev_[s] : v;
@@ -246,7 +246,7 @@ double Simulation::freeKineticEnergyOfSphere(int s) const {
 }
 
 double Simulation::freeKineticEnergyOfClump(int c) const {
-    const bool shadow = clumpVelPrev_.size() == clumpMass_.size();
+    const bool shadow = clumpVelPrev_.size() == clumpMass_.size() && (previousKeptAt_ == steps_ || steps_ == 0);
     const Vec3& v = clumpVel_[c];
     const Vec3& vOld = shadow ? clumpVelPrev_[c] : v;
     double energy = 0;

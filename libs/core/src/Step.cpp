@@ -242,7 +242,7 @@ void Simulation::computePairForces() {
     }
 }
 
-void Simulation::gatherAndIntegrate() {
+void Simulation::gatherAndIntegrate(bool keepPrevious) {
     const double dt = dt_;
     const double alpha = settings_.localDamping;
     const Vec3 g = settings_.gravity;
@@ -293,7 +293,7 @@ void Simulation::gatherAndIntegrate() {
         if (energyOn && alpha > 0)
             energyAcc_[j].damping -= (damping.dot(v + vNew) + dampingTorque.dot(w + wNew)) * (0.5 * dt);
         const Vec3 x = pos_[j] + dt * vNew;
-        if (energyOn) {
+        if (keepPrevious) {
             velPrev_[j] = v;
             omegaPrev_[j] = w;
         }
@@ -327,7 +327,7 @@ inline Vec3 rotateAboutAxis(const Vec3& v, int k, double theta) {
 }
 } // namespace
 
-void Simulation::integrateClumps() {
+void Simulation::integrateClumps(bool keepPrevious) {
     const std::size_t clumps = clumpMass_.size();
     if (clumps == 0) return;
     const double dt = dt_;
@@ -401,7 +401,7 @@ void Simulation::integrateClumps() {
             if (dofs & FixRotation) loadTorque.setZero();
             clumpWorkAcc_[c] += (loadForce.dot(v + vNew) + loadTorque.dot(w + wNew)) * (0.5 * dt) + prescribedWork * dt;
         }
-        if (settings_.trackEnergy) {
+        if (keepPrevious) {
             clumpPosPrev_[c] = centre;
             clumpVelPrev_[c] = v;
             clumpQuatPrev_[c] = clumpQuat_[c];
@@ -479,11 +479,13 @@ void Simulation::step(std::int64_t count) {
             refreshTimeStep();
         }
         (this->*kernel)();
-        gatherAndIntegrate();
-        integrateClumps();
+        const bool keepPrevious = energyOn && (k + 1 == count || (steps_ + 1) % settings_.guardInterval == 0);
+        gatherAndIntegrate(keepPrevious);
+        integrateClumps(keepPrevious);
         updateWalls();
         time_ += dt_;
         ++steps_;
+        if (keepPrevious) previousKeptAt_ = steps_;
         checkGuardsAfterStep();
         if (energyOn && steps_ % settings_.guardInterval == 0) checkEnergyGuard();
     }

@@ -252,12 +252,12 @@ private:
     bool needsRebuild() const;
     template <bool kBonds, bool kDashpot, bool kEnergy>
     void computePairForces();
-    void gatherAndIntegrate();
+    void gatherAndIntegrate(bool keepPrevious);
     /// Split [0, n) into `threads` blocks of about equal work, from a per-item cost prefix sum.
     void balanceWork();
     /// The block of rows thread t of nt works on in the force (or gather) pass.
     std::pair<std::size_t, std::size_t> rowsOf(const std::vector<std::size_t>& split, int t, int nt) const;
-    void integrateClumps();
+    void integrateClumps(bool keepPrevious);
     void updateWalls();
     void checkGuardsAfterStep();
     void checkEnergyGuard();
@@ -328,7 +328,10 @@ private:
     // The ledger is evaluated at the last force evaluation (step n): positions x_n and, for kinetic
     // energy, v_{n-1/2} . v_{n+1/2}, which the central-difference scheme conserves exactly for a linear
     // spring. So the balance closes to round-off in a stable linear run and opens up when it is not.
+    // They are kept only on the steps after which the ledger can be read (the last step of a step()
+    // call and the guard checks), so the ledger costs almost nothing in between.
     std::vector<Vec3> velPrev_, omegaPrev_;
+    std::int64_t previousKeptAt_ = -1; ///< step count after which velPrev_ is valid
     std::vector<Vec3> clumpPosPrev_, clumpVelPrev_;
     std::vector<Quat> clumpQuatPrev_;
     std::vector<EnergyAccumulator> energyAcc_; ///< per sphere (deterministic sums)
