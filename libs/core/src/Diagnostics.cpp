@@ -10,7 +10,7 @@
 namespace bdem::core {
 
 namespace {
-/// Sum of f(k) for k in [0, n) in fixed blocks, so the rounding does not depend on who calls it.
+/// Serial sum of f(k) for k in [0, n) in index order, so the rounding never depends on the threads.
 template <class F>
 double orderedSum(std::size_t n, F&& f) {
     double total = 0;
@@ -137,16 +137,9 @@ EnergyLedger Simulation::energy() const {
                 const WallContact& contact = wallContacts_[k];
                 const Wall& wall = walls_[contact.wall];
                 const ContactLaw& law = wallLaw_[static_cast<std::size_t>(contact.wall) * materialCount + material_[i]];
+                // the wall stood lastMove back at the force evaluation: shift the sphere forward instead
                 const Vec3 back = shadow ? wall.lastMove : Vec3::Zero();
-                double dist;
-                if (wall.kind == WallKind::Plane) {
-                    dist = (x[i] - (wall.point - back)).dot(wall.normal);
-                } else {
-                    std::array<Vec3, 3> facet = wall.facets[contact.facet];
-                    for (Vec3& v : facet) v -= back;
-                    dist = (detail::closestPointOnTriangle(x[i], facet) - x[i]).norm();
-                }
-                const double overlap = radius_[i] - dist;
+                const double overlap = radius_[i] - detail::wallContactGeometry(wall, contact.facet, x[i] + back).distance;
                 if (overlap > 0)
                     e.contactStrain += 0.5 * law.kn * overlap * overlap +
                                        (law.ks > 0 ? 0.5 * contact.shear.squaredNorm() / law.ks : 0.0);

@@ -1,6 +1,7 @@
 #pragma once
 // Small geometric helpers shared by the neighbour search and the force kernels.
 
+#include "bdem/core/Simulation.h"
 #include "bdem/core/Types.h"
 
 #include <array>
@@ -37,5 +38,13 @@ struct WallGeometry {
     Vec3 normal;
     double distance;
 };
+
+/// Where sphere centre x meets a plane wall or facet `facet` of a mesh wall.
+inline WallGeometry wallContactGeometry(const Wall& wall, int facet, const Vec3& x) {
+    if (wall.kind == WallKind::Plane) return {-wall.normal, (x - wall.point).dot(wall.normal)};
+    const Vec3 d = closestPointOnTriangle(x, wall.facets[facet]) - x;
+    const double distance = d.norm();
+    return {distance > 0 ? Vec3(d / distance) : Vec3(-wall.normal), distance};
+}
 
 } // namespace bdem::core::detail

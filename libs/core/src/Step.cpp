@@ -190,17 +190,9 @@ void Simulation::computePairForces() {
             for (int k = wallStart_[i]; k < wallStart_[i + 1]; ++k) {
                 WallContact& contact = wallContacts_[k];
                 const Wall& wall = walls_[contact.wall];
-                Vec3 nrm;
-                double dist;
-                if (wall.kind == WallKind::Plane) {
-                    dist = (xi - wall.point).dot(wall.normal);
-                    nrm = -wall.normal;
-                } else {
-                    const Vec3 q = detail::closestPointOnTriangle(xi, wall.facets[contact.facet]);
-                    const Vec3 d = q - xi;
-                    dist = d.norm();
-                    nrm = dist > 0 ? Vec3(d / dist) : Vec3(-wall.normal);
-                }
+                const detail::WallGeometry geometry = detail::wallContactGeometry(wall, contact.facet, xi);
+                const Vec3 nrm = geometry.normal;
+                const double dist = geometry.distance;
                 const double overlap = ri - dist;
                 const ContactLaw& law = wallLaw_[static_cast<std::size_t>(contact.wall) * materialCount + material_[i]];
                 if (overlap <= 0) {
