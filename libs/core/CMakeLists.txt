@@ -5,6 +5,7 @@ add_library(bdem_core
   src/Neighbours.cpp
   src/Step.cpp
   src/Diagnostics.cpp
+  src/SimulationState.cpp
 )
 add_library(bdem::core ALIAS bdem_core)
 target_include_directories(bdem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -89,4 +89,31 @@ inline int addBondedOscillator(core::Simulation& sim, double k, double r, const 
     return mover;
 }
 
+
+/// A scene that uses every engine feature at once: bonds that break, friction, dashpots, damping,
+/// plane and mesh walls and a clump. Returns the clump index; the time step is left to the caller.
+inline int buildEveryFeatureScene(core::Simulation& sim, int threads) {
+    core::Settings s = settings(Vec3(0, 0, -9.81), 0.1, threads);
+    sim.setSettings(s);
+    const double k = 1e6;
+    const int m = sim.addMaterial(material(k, k, 0.5, 2600, 0.6));
+    addBox(sim, Vec3(-0.02, -0.02, -0.02), Vec3(0.2, 0.2, 0.5), wallMaterial(k, k, 0.4, 0.6));
+    // a sloping mesh facet pair across the floor
+    sim.addMesh("ramp", {{Vec3(-0.02, -0.02, 0.0), Vec3(0.2, -0.02, 0.03), Vec3(0.2, 0.2, 0.03)},
+                         {Vec3(-0.02, -0.02, 0.0), Vec3(0.2, 0.2, 0.03), Vec3(-0.02, 0.2, 0.0)}},
+                wallMaterial(k, k, 0.4, 0.6));
+    addLattice(sim, m, 6, 6, 5, Vec3(0.01, 0.01, 0.05), 0.03, 0.008, 0.011, 0.002, 0.3, 5);
+    // bonded dumbbells that will hit the floor hard enough to break some bonds
+    std::mt19937_64 rng(9);
+    for (int d = 0; d < 20; ++d) {
+        const Vec3 c(uniform(rng, 0.02, 0.16), uniform(rng, 0.02, 0.16), 0.25 + 0.012 * d);
+        const int a = sim.addSphere(c, 0.005, m, Vec3(0, 0, -1.0));
+        const int b = sim.addSphere(c + Vec3(0.01, 0, 0), 0.005, m, Vec3(0, 0, -1.0), 100 + d);
+        sim.addBond(a, b, core::BondStrength{0.5, 0.5});
+    }
+    const int clump = sim.addClump({Vec3(0.05, 0.1, 0.45), Vec3(0.08, 0.1, 0.45), Vec3(0.11, 0.1, 0.46)},
+                                   {0.012, 0.012, 0.01}, m);
+    return clump;
+}
+
 } // namespace bdem::test

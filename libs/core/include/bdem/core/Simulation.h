@@ -18,6 +18,8 @@
 
 namespace bdem::core {
 
+struct State;
+
 enum class BondState : std::uint8_t { Intact = 0, BrokenTension = 1, BrokenShear = 2 };
 
 /// A contact bond between two spheres (normally members of one cluster).
@@ -221,6 +223,13 @@ public:
     std::vector<std::pair<int, int>> candidatePairs() const;
     /// The skin in use [m].
     double skin() const { return skin_; }
+
+    // ---- persistence ---------------------------------------------------------------------------------
+    /// Everything needed to continue this run exactly (see State.h).
+    State saveState() const;
+    /// Replace this simulation by a saved one; stepping on gives bit-identical results to the run that
+    /// saved it. Throws InputError when the tables are inconsistent (a corrupt or edited file).
+    void loadState(const State& state);
 
 private:
     struct PairHistory {
