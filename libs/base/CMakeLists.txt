@@ -1,6 +1,7 @@
 add_library(bdem_base
   src/Error.cpp
   src/Log.cpp
+  src/Progress.cpp
 )
 add_library(bdem::base ALIAS bdem_base)
 target_include_directories(bdem_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

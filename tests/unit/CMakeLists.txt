@@ -3,3 +3,5 @@ bdem_add_gtest(unitCore LABEL unit
   SOURCES core/MaterialTest.cpp core/MassPropertiesTest.cpp core/NeighbourSearchTest.cpp
           core/ValidationTest.cpp
   LIBS bdem::core)
+bdem_add_gtest(unitConfig LABEL unit SOURCES config/DictionaryTest.cpp LIBS bdem::config)
+bdem_add_gtest(unitCaseIo LABEL unit SOURCES caseio/CaseIoTest.cpp LIBS bdem::caseio)

@@ -36,6 +36,12 @@ public:
     using Error::Error;
 };
 
+/// A tool was asked to write a stage that exists, without -overwrite. Exit code 3.
+class OverwriteRefused : public Error {
+public:
+    using Error::Error;
+};
+
 /// Throws InputError unless lo < value < hi (bounds exclusive when the flag says so).
 void requireInRange(double value, double lo, double hi, bool loInclusive, bool hiInclusive,
                     const std::string& where, const std::string& key);

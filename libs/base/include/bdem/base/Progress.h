@@ -1,0 +1,33 @@
+#pragma once
+// Progress lines for long runs, printed at a steady wall-clock interval rather than every N steps, so a
+// slow machine does not flood the log and a fast one does not go silent.
+
+#include "bdem/base/Log.h"
+
+#include <string>
+
+namespace bdem {
+
+class Progress {
+public:
+    /// @param stage    name printed at the start of each line (e.g. "rain")
+    /// @param total    total work units (steps); 0 if unknown (no ETA then)
+    /// @param interval seconds between lines
+    Progress(std::string stage, double total, double interval = 5.0);
+    /// Report that `done` units are complete; prints a line when the interval has passed or `force`.
+    /// `details` is appended (e.g. "t = 0.12 s  Ek = 3.1 J  ratio = 0.02").
+    void update(double done, const std::string& details, bool force = false);
+    double elapsed() const { return clock_.seconds(); }
+
+private:
+    std::string stage_;
+    double total_;
+    double interval_;
+    double lastPrint_ = -1e300;
+    Stopwatch clock_;
+};
+
+/// "1 h 02 min", "3 min 12 s", "14.2 s".
+std::string formatDuration(double seconds);
+
+} // namespace bdem

@@ -1,0 +1,36 @@
+#include "bdem/base/Progress.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace bdem {
+
+std::string formatDuration(double seconds) {
+    char text[64];
+    if (!std::isfinite(seconds) || seconds < 0) return "?";
+    if (seconds < 60) std::snprintf(text, sizeof text, "%.1f s", seconds);
+    else if (seconds < 3600) std::snprintf(text, sizeof text, "%d min %02d s", int(seconds / 60), int(seconds) % 60);
+    else std::snprintf(text, sizeof text, "%d h %02d min", int(seconds / 3600), int(seconds / 60) % 60);
+    return text;
+}
+
+Progress::Progress(std::string stage, double total, double interval)
+    : stage_(std::move(stage)), total_(total), interval_(interval) {}
+
+void Progress::update(double done, const std::string& details, bool force) {
+    const double now = clock_.seconds();
+    if (!force && now - lastPrint_ < interval_) return;
+    lastPrint_ = now;
+    char head[160];
+    const double rate = now > 0 ? done / now : 0.0;
+    if (total_ > 0) {
+        const double eta = rate > 0 ? (total_ - done) / rate : INFINITY;
+        std::snprintf(head, sizeof head, "%s  %.0f/%.0f (%.0f%%)  %.3g /s  ETA %s", stage_.c_str(), done, total_,
+                      100.0 * done / total_, rate, formatDuration(eta).c_str());
+    } else {
+        std::snprintf(head, sizeof head, "%s  %.0f  %.3g /s", stage_.c_str(), done, rate);
+    }
+    Log::instance().line(std::string(head) + "  " + details);
+}
+
+} // namespace bdem

@@ -1,0 +1,87 @@
+#pragma once
+// The case directory: stages written through a temporary folder that is renamed on success, atomic file
+// writes, CSV tables with units, and the provenance record of each stage.
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace bdem::caseio {
+
+namespace fs = std::filesystem;
+
+/// "<folder>/.<name><suffix><pid>": a hidden temporary beside `path` that no tool reads.
+fs::path hiddenSibling(const fs::path& path, const std::string& suffix);
+
+/// Write `content` to `path` through a temporary file in the same folder, then rename: readers see the
+/// old file or the new one, never a part.
+void writeFileAtomically(const fs::path& path, const std::string& content);
+
+/// A column of a CSV table: quantity name and SI unit ("-" for none).
+struct Column {
+    std::string name, unit;
+};
+
+/// A CSV table whose header line names every quantity with its unit: "time [s],load [N]".
+class CsvTable {
+public:
+    explicit CsvTable(std::vector<Column> columns) : columns_(std::move(columns)) {}
+    void addRow(const std::vector<double>& values);
+    std::size_t rows() const { return rows_; }
+    std::string text() const;
+    void write(const fs::path& path) const { writeFileAtomically(path, text()); }
+
+private:
+    std::vector<Column> columns_;
+    std::string body_;
+    std::size_t rows_ = 0;
+};
+
+/// Key-value provenance of a stage (stageInfo), kept in insertion order.
+class StageInfo {
+public:
+    void set(const std::string& key, const std::string& value);
+    const std::string* get(const std::string& key) const;
+    std::string text() const;
+    static StageInfo read(const fs::path& file);
+
+private:
+    std::vector<std::pair<std::string, std::string>> entries_;
+};
+
+/// Paths of one case.
+class CaseDirectory {
+public:
+    explicit CaseDirectory(fs::path root);
+    const fs::path& root() const { return root_; }
+    fs::path stage(const std::string& name) const { return root_ / "stages" / name; }
+    fs::path postProcessing(const std::string& tool) const { return root_ / "postProcessing" / tool; }
+    bool hasStage(const std::string& name) const;
+    /// Throws InputError naming the missing stage and the tool that makes it.
+    void requireStage(const std::string& name, const std::string& reader) const;
+
+private:
+    fs::path root_;
+};
+
+/// Writes a stage into stages/.<name>.partial-<pid>, renamed to stages/<name> by commit(). If the writer
+/// is destroyed without commit (an exception, a kill), the partial folder is removed (or, after a kill,
+/// left under its temporary name, which no tool reads). An existing stage is refused (OverwriteRefused)
+/// unless overwrite is set; it is replaced only at commit.
+class StageWriter {
+public:
+    StageWriter(const CaseDirectory& c, const std::string& name, bool overwrite);
+    ~StageWriter();
+    StageWriter(const StageWriter&) = delete;
+    StageWriter& operator=(const StageWriter&) = delete;
+
+    const fs::path& folder() const { return temp_; }
+    void commit(const StageInfo& info);
+
+private:
+    fs::path final_, temp_;
+    bool committed_ = false;
+};
+
+} // namespace bdem::caseio

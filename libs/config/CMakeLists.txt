@@ -1,0 +1,6 @@
+find_package(Boost 1.71 REQUIRED COMPONENTS program_options)
+add_library(bdem_config src/Dictionary.cpp)
+add_library(bdem::config ALIAS bdem_config)
+target_include_directories(bdem_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(bdem_config PUBLIC bdem::base PRIVATE Boost::program_options)
+bdem_set_warnings(bdem_config)

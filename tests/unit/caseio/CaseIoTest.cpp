@@ -1,0 +1,163 @@
+// The case directory: state files are lossless and a run continued from one is bit-identical; stages
+// are written whole or not at all; CSV tables carry their units.
+#include "SceneHelpers.h"
+
+#include "bdem/base/Error.h"
+#include "bdem/caseio/CaseDirectory.h"
+#include "bdem/caseio/StateFile.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+
+using namespace bdem;
+using namespace bdem::test;
+namespace fs = std::filesystem;
+
+namespace {
+struct TempDir {
+    fs::path root;
+    TempDir() {
+        root = fs::temp_directory_path() /
+               ("bdemCaseIo" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+        fs::remove_all(root);
+        fs::create_directories(root);
+    }
+    ~TempDir() { fs::remove_all(root); }
+};
+
+template <class T>
+bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+void prepare(core::Simulation& sim) {
+    buildEveryFeatureScene(sim, 2);
+    sim.setAutomaticTimeStep(0.5);
+    sim.setWallServo(5, Vec3(0, 0, -1), 0.5, 1e-3, 0.05);
+}
+} // namespace
+
+TEST(StateFile, WriteThenReadGivesTheSameTables) {
+    TempDir dir;
+    core::Simulation sim;
+    prepare(sim);
+    sim.step(3000);
+    const core::State a = sim.saveState();
+    caseio::StateExtras extras;
+    extras.numbers["clusterSize"] = {0.031, 0.045};
+    extras.rng = {1, 0xffffffffffffffffull, 42};
+    caseio::writeState(dir.root / "s", a, extras);
+    caseio::StateExtras back;
+    const core::State b = caseio::readState(dir.root / "s", &back);
+    EXPECT_TRUE(sameBits(a.position, b.position));
+    EXPECT_TRUE(sameBits(a.velocity, b.velocity));
+    EXPECT_TRUE(sameBits(a.pairShear, b.pairShear));
+    EXPECT_TRUE(sameBits(a.pairJ, b.pairJ));
+    EXPECT_TRUE(sameBits(a.wallContactShear, b.wallContactShear));
+    EXPECT_TRUE(sameBits(a.accFriction, b.accFriction));
+    EXPECT_TRUE(sameBits(a.clumpOrientation, b.clumpOrientation));
+    ASSERT_EQ(a.bonds.size(), b.bonds.size());
+    ASSERT_EQ(a.breaks.size(), b.breaks.size());
+    ASSERT_FALSE(a.breaks.empty());
+    EXPECT_EQ(a.breaks.back().time, b.breaks.back().time);
+    EXPECT_EQ(a.walls.size(), b.walls.size());
+    EXPECT_EQ(a.walls[5].servoTargetForce, b.walls[5].servoTargetForce);
+    EXPECT_EQ(a.walls.back().facets.size(), b.walls.back().facets.size());
+    EXPECT_EQ(a.time, b.time);
+    EXPECT_EQ(a.steps, b.steps);
+    EXPECT_EQ(back.numbers.at("clusterSize"), extras.numbers.at("clusterSize"));
+    EXPECT_EQ(back.rng, extras.rng);
+    EXPECT_TRUE(fs::exists(dir.root / "s" / "state.vtm"));
+}
+
+TEST(StateFile, ContinuingFromTheFileIsBitIdentical) {
+    TempDir dir;
+    core::Simulation straight, first;
+    prepare(straight);
+    prepare(first);
+    straight.step(6000);
+    first.step(3000);
+    caseio::writeState(dir.root / "s", first.saveState());
+    core::Simulation resumed;
+    resumed.loadState(caseio::readState(dir.root / "s"));
+    resumed.step(3000);
+    EXPECT_TRUE(sameBits(straight.positions(), resumed.positions()));
+    EXPECT_TRUE(sameBits(straight.velocities(), resumed.velocities()));
+    EXPECT_TRUE(sameBits(straight.angularVelocities(), resumed.angularVelocities()));
+    EXPECT_EQ(straight.bondBreaks().size(), resumed.bondBreaks().size());
+    EXPECT_EQ(straight.energy().residual(), resumed.energy().residual());
+}
+
+TEST(StateFile, MissingOrCorruptFilesAreInputErrors) {
+    TempDir dir;
+    EXPECT_THROW(caseio::readState(dir.root / "nothing"), InputError);
+    core::Simulation sim;
+    prepare(sim);
+    sim.step(10);
+    caseio::writeState(dir.root / "s", sim.saveState());
+    fs::resize_file(dir.root / "s" / "contacts.vtp", fs::file_size(dir.root / "s" / "contacts.vtp") / 2);
+    EXPECT_THROW(
+        {
+            core::Simulation other;
+            other.loadState(caseio::readState(dir.root / "s"));
+        },
+        InputError);
+}
+
+TEST(Stage, RefusesToOverwriteAndLeavesTheStageAlone) {
+    TempDir dir;
+    caseio::CaseDirectory c(dir.root);
+    {
+        caseio::StageWriter w(c, "tool", false);
+        std::ofstream(w.folder() / "data") << "first";
+        caseio::StageInfo info;
+        info.set("tool", "tool");
+        w.commit(info);
+    }
+    EXPECT_TRUE(c.hasStage("tool"));
+    EXPECT_THROW(caseio::StageWriter(c, "tool", false), OverwriteRefused);
+    std::ifstream in(c.stage("tool") / "data");
+    std::string text;
+    in >> text;
+    EXPECT_EQ(text, "first");
+    {
+        caseio::StageWriter w(c, "tool", true);
+        std::ofstream(w.folder() / "data") << "second";
+        w.commit(caseio::StageInfo{});
+    }
+    std::ifstream again(c.stage("tool") / "data");
+    again >> text;
+    EXPECT_EQ(text, "second");
+}
+
+TEST(Stage, AFailedRunLeavesNoStage) {
+    TempDir dir;
+    caseio::CaseDirectory c(dir.root);
+    try {
+        caseio::StageWriter w(c, "tool", false);
+        std::ofstream(w.folder() / "data") << "partial";
+        throw std::runtime_error("the run failed");
+    } catch (const std::runtime_error&) {
+    }
+    EXPECT_FALSE(fs::exists(c.stage("tool")));
+    for (const auto& entry : fs::directory_iterator(dir.root / "stages"))
+        ADD_FAILURE() << "left behind: " << entry.path();
+    EXPECT_THROW(c.requireStage("tool", "reader"), InputError);
+}
+
+TEST(Csv, HeaderNamesQuantitiesAndUnits) {
+    TempDir dir;
+    caseio::CsvTable t({{"time", "s"}, {"load", "N"}});
+    t.addRow({0.0, 1.5});
+    t.addRow({0.1, -2.0});
+    t.write(dir.root / "a.csv");
+    std::ifstream in(dir.root / "a.csv");
+    std::string header, row;
+    std::getline(in, header);
+    std::getline(in, row);
+    EXPECT_EQ(header, "time [s],load [N]");
+    EXPECT_EQ(row, "0,1.5");
+    EXPECT_THROW(t.addRow({1.0}), Error);
+}
