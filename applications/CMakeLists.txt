@@ -1,1 +1,7 @@
-# The case-directory tools (generateGradation, packBed, ...) are added here as they arrive.
+add_library(bdem_apps_common STATIC common/CaseDictionaries.cpp)
+target_include_directories(bdem_apps_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(bdem_apps_common PUBLIC bdem::config bdem::ballast bdem::geometry)
+bdem_set_warnings(bdem_apps_common)
+
+add_subdirectory(generateGradation)
+add_subdirectory(packBed)

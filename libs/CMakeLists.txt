@@ -1,4 +1,7 @@
 add_subdirectory(base)
 add_subdirectory(core)
 add_subdirectory(config)
+add_subdirectory(geometry)
 add_subdirectory(caseio)
+add_subdirectory(ballast)
+add_subdirectory(tool)

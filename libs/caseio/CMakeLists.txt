@@ -1,5 +1,5 @@
 find_package(VTK 9 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
-add_library(bdem_caseio src/CaseDirectory.cpp src/StateFile.cpp)
+add_library(bdem_caseio src/CaseDirectory.cpp src/StateFile.cpp src/Plot.cpp)
 add_library(bdem::caseio ALIAS bdem_caseio)
 target_include_directories(bdem_caseio PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bdem_caseio PUBLIC bdem::core bdem::base PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML)

@@ -2,9 +2,12 @@
 
 #include "bdem/base/Error.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -108,6 +111,15 @@ StageWriter::StageWriter(const CaseDirectory& c, const std::string& name, bool o
         throw OverwriteRefused("the stage '" + final_.string() +
                                "' exists; it is left as it is. Run with -overwrite to replace it");
     temp_ = hiddenSibling(final_, ".partial-");
+    // A run that was killed left its partial folder behind; clear those whose writer is gone.
+    const std::string prefix = "." + name + ".partial-";
+    if (fs::is_directory(final_.parent_path()))
+        for (const auto& entry : fs::directory_iterator(final_.parent_path())) {
+            const std::string file = entry.path().filename().string();
+            if (file.rfind(prefix, 0) != 0) continue;
+            const long pid = std::strtol(file.c_str() + prefix.size(), nullptr, 10);
+            if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path());
+        }
     fs::remove_all(temp_);
     fs::create_directories(temp_);
 }

@@ -4,6 +4,7 @@
 #include "bdem/core/Simulation.h"
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <sstream>
 
@@ -175,6 +176,54 @@ double Simulation::unbalancedForceRatio() const {
     if (bodies == 0) return 0.0;
     if (stats.meanForce <= 0) return INFINITY;
     return unbalanced / static_cast<double>(bodies) / stats.meanForce;
+}
+
+double Simulation::particleUnbalancedForceRatio() const {
+    const Vec3 g = settings_.gravity;
+    // net force per particle: spheres of one group (a bonded cluster) together, others alone
+    std::map<int, Vec3> groupForce;
+    double unbalanced = 0;
+    std::size_t bodies = 0;
+    for (std::size_t s = 0; s < radius_.size(); ++s) {
+        if (clumpOf_[s] >= 0 || dofs_[s] == FixAll) continue;
+        const Vec3 net = force_[s] + sphereMass_[s] * g;
+        if (group_[s] >= 0) {
+            auto [it, added] = groupForce.try_emplace(group_[s], Vec3::Zero());
+            it->second += net;
+        } else {
+            unbalanced += net.norm();
+            ++bodies;
+        }
+    }
+    for (const auto& [group, net] : groupForce) unbalanced += net.norm();
+    bodies += groupForce.size();
+    for (std::size_t c = 0; c < clumpMass_.size(); ++c) {
+        if (clumpDofs_[c] == FixAll) continue;
+        unbalanced += (clumpForce_[c] + clumpMass_[c] * g + clumpExtForce_[c]).norm();
+        ++bodies;
+    }
+    // mean force of contacts between particles (bonds and contacts inside one group excluded)
+    double total = 0;
+    std::size_t count = 0;
+    if (!pairStart_.empty())
+        for (std::size_t i = 0; i < radius_.size(); ++i)
+            for (int p = pairStart_[i]; p < pairStart_[i + 1]; ++p) {
+                const int j = pairJ_[p];
+                if (pairHist_[p].bond >= 0 || (group_[i] >= 0 && group_[i] == group_[j])) continue;
+                const double f = pairForce_[p].norm();
+                if (f <= 0) continue;
+                total += f;
+                ++count;
+            }
+    for (const WallContact& contact : wallContacts_) {
+        const double f = contact.force.norm();
+        if (f <= 0) continue;
+        total += f;
+        ++count;
+    }
+    if (bodies == 0) return 0.0;
+    if (count == 0) return INFINITY;
+    return unbalanced / static_cast<double>(bodies) / (total / static_cast<double>(count));
 }
 
 ContactStatistics Simulation::contactStatistics() const {

@@ -216,6 +216,11 @@ public:
     void rebaselineEnergy();
     /// Mean unbalanced force over free bodies / mean contact force.
     double unbalancedForceRatio() const;
+    /// The same at the particle level, for beds of bonded clusters: the spheres of one group count as one
+    /// body (their internal bond forces cancel), and the mean force is over contacts between different
+    /// particles and with walls. This is the equilibrium measure of a bed; the per-sphere ratio of a
+    /// bonded cluster is dominated by its bonds' small internal forces.
+    double particleUnbalancedForceRatio() const;
     ContactStatistics contactStatistics() const;
     /// Number of neighbour-list rebuilds so far.
     std::int64_t neighbourBuilds() const { return builds_; }

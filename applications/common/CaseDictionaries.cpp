@@ -1,0 +1,79 @@
+#include "CaseDictionaries.h"
+
+namespace bdem::apps {
+
+using namespace config;
+
+const Schema& materialsSchema() {
+    static const Schema schema = [] {
+        Schema s("constant/materials", "contact and bond properties (defaults: Table 1 of the reference study)");
+        s.choice("contact.stiffnessConvention", "perBallSeries", {"perBallSeries", "perContact"},
+                 "perBallSeries: each body carries kn, ks and a contact takes them in series (PFC 4, the study's "
+                 "reading); perContact: the values are the contact's")
+            .real("ballast.normalStiffness", 1e8, positive(), "ballast sphere normal stiffness kn [N/m]")
+            .real("ballast.shearStiffness", 1e8, positive(), "ballast sphere shear stiffness ks [N/m]")
+            .real("ballast.friction", 0.5, nonNegative(), "ballast friction coefficient [-]")
+            .real("ballast.density", 2600, positive(), "ballast density [kg/m^3]")
+            .real("ballast.bondNormalStrength", 3000, positive(), "contact bond tensile strength [N]")
+            .real("ballast.bondShearStrength", 3000, positive(), "contact bond shear strength [N]")
+            .real("sleeper.normalStiffness", 5e7, positive(), "sleeper sphere normal stiffness kn [N/m]")
+            .real("sleeper.shearStiffness", 5e7, positive(), "sleeper sphere shear stiffness ks [N/m]")
+            .real("sleeper.friction", 0.5, nonNegative(), "sleeper friction coefficient [-]")
+            .real("sleeper.density", 2800, positive(), "sleeper density [kg/m^3]")
+            .real("wall.normalStiffness", 1e9, positive(), "wall normal stiffness kn [N/m]")
+            .real("wall.shearStiffness", 1e9, positive(), "wall shear stiffness ks [N/m]")
+            .real("wall.friction", 0.5, nonNegative(), "wall friction coefficient [-]");
+        return s;
+    }();
+    return schema;
+}
+
+const Schema& bedSectionSchema() {
+    static const Schema schema = [] {
+        Schema s("constant/bedSection", "ballast bed cross-section (x along the sleeper, z up, formation at z = 0)");
+        s.real("section.topWidth", 3.6, positive(), "bed top width, measured at the crib level [m]")
+            .real("section.thickness", 0.35, positive(), "ballast thickness under the sleeper base [m]")
+            .real("section.slope", 1.75, nonNegative(), "side slope, horizontal run per unit rise (1:1.75) [-]")
+            .real("section.shoulderHeap", 0.15, nonNegative(), "shoulder heaped above the crib level [m]")
+            .real("section.cribHeight", 0.185, nonNegative(),
+                  "crib surface above the sleeper base: the sleeper's height at its centre [m]")
+            .real("section.shoulderStart", 1.3, positive(), "|x| where the shoulder heap begins: the sleeper end [m]")
+            .real("section.modelLength", 0.6, positive(), "model length along the track: one sleeper spacing [m]");
+        return s;
+    }();
+    return schema;
+}
+
+ballast::MaterialSet readMaterials(const Dictionary& d) {
+    ballast::MaterialSet m;
+    m.convention = d.text("contact.stiffnessConvention") == "perContact" ? core::StiffnessConvention::PerContact
+                                                                         : core::StiffnessConvention::PerBallSeries;
+    m.ballast.normalStiffness = d.real("ballast.normalStiffness");
+    m.ballast.shearStiffness = d.real("ballast.shearStiffness");
+    m.ballast.friction = d.real("ballast.friction");
+    m.ballast.density = d.real("ballast.density");
+    m.bond.normal = d.real("ballast.bondNormalStrength");
+    m.bond.shear = d.real("ballast.bondShearStrength");
+    m.sleeper.normalStiffness = d.real("sleeper.normalStiffness");
+    m.sleeper.shearStiffness = d.real("sleeper.shearStiffness");
+    m.sleeper.friction = d.real("sleeper.friction");
+    m.sleeper.density = d.real("sleeper.density");
+    m.wall.normalStiffness = d.real("wall.normalStiffness");
+    m.wall.shearStiffness = d.real("wall.shearStiffness");
+    m.wall.friction = d.real("wall.friction");
+    return m;
+}
+
+geometry::BedSectionSize readBedSection(const Dictionary& d) {
+    geometry::BedSectionSize s;
+    s.topWidth = d.real("section.topWidth");
+    s.thickness = d.real("section.thickness");
+    s.slope = d.real("section.slope");
+    s.shoulderHeap = d.real("section.shoulderHeap");
+    s.cribHeight = d.real("section.cribHeight");
+    s.shoulderStart = d.real("section.shoulderStart");
+    s.modelLength = d.real("section.modelLength");
+    return s;
+}
+
+} // namespace bdem::apps

@@ -1,0 +1,1 @@
+bdem_add_tool(packBed SOURCES packBed.cpp LIBS bdem_apps_common bdem::ballast bdem::caseio)

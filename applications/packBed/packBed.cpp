@@ -1,0 +1,178 @@
+// packBed: rain the particles of the gradation stage into the bed box, compact them with a plate, trim
+// to the code cross-section and relax to equilibrium. Reports porosity, coordination and the profile.
+#include "CaseDictionaries.h"
+
+#include "bdem/ballast/BedMeasures.h"
+#include "bdem/ballast/BedPacking.h"
+#include "bdem/base/Error.h"
+#include "bdem/base/Log.h"
+#include "bdem/base/Random.h"
+#include "bdem/caseio/Plot.h"
+#include "bdem/caseio/StateFile.h"
+#include "bdem/tool/Tool.h"
+
+#include <cstdio>
+
+using namespace bdem;
+
+namespace {
+
+const config::Schema& packBedDict() {
+    static const config::Schema schema = [] {
+        using namespace config;
+        Schema s("system/packBedDict", "gravity deposition, compaction, trimming and relaxation of the bed");
+        s.real("packing.timeStepSafety", 0.5, openRange(0, 1), "time step as a fraction of the critical one [-]")
+            .real("packing.densityScale", 100, atLeast(1),
+                  "mass scaling while raining and compacting, both quasi-static (1 = real density) [-]")
+            .integer("packing.checkInterval", 200, closed(1, 1e7), "steps between convergence checks [-]")
+            .real("packing.kineticDecay", 0.01, openRange(0, 1),
+                  "a phase ends only when its kinetic energy has fallen below this fraction of its peak [-]")
+            .integer("placement.tries", 40, closed(1, 1e6), "random tries per particle before the level rises [-]")
+            .real("placement.levelStep", 0.25, positive(), "level rise after failed tries, in bounding radii [-]")
+            .real("rain.damping", 0.7, halfOpen(0, 1), "local damping while raining [-]")
+            .real("rain.ratio", 0.05, positive(), "rain ends below this unbalanced-force ratio [-]")
+            .real("rain.maxTime", 3.0, positive(), "longest simulated rain [s]")
+            .choice("compaction.control", "force", {"force", "displacement", "none"},
+                    "force: plate servo-controlled to compaction.pressure; displacement: plate driven down to "
+                    "compaction.level; none: no plate")
+            .real("compaction.pressure", 50e3, positive(), "plate pressure at the real density [Pa]")
+            .real("compaction.level", 0.35, positive(), "final plate level for displacement control [m]")
+            .real("compaction.speed", 0.1, positive(), "plate speed limit [m/s]")
+            .real("compaction.ratio", 0.02, positive(), "compaction ends below this unbalanced-force ratio [-]")
+            .real("compaction.maxTime", 2.0, positive(), "longest simulated compaction [s]")
+            .flag("relax.slopeWalls", true,
+                  "hold the trimmed side slopes with walls; free slopes creep, as 1:1.75 is steeper than the "
+                  "friction angle atan(0.5)")
+            .real("relax.damping", 0.7, halfOpen(0, 1), "local damping while relaxing [-]")
+            .real("relax.ratio", 0.01, positive(),
+                  "equilibrium: mean unbalanced force / mean contact force below this [-]")
+            .real("relax.maxTime", 2.0, positive(), "longest simulated relaxation; not reaching the ratio is an error [s]")
+            .real("report.profileBin", 0.0, nonNegative(), "bin width of the surface profile; 0: the mean particle size [m]");
+        return s;
+    }();
+    return schema;
+}
+
+ballast::PackingSettings readSettings(const config::Dictionary& d, int threads, double progressInterval) {
+    ballast::PackingSettings s;
+    s.timeStepSafety = d.real("packing.timeStepSafety");
+    s.densityScale = d.real("packing.densityScale");
+    s.checkInterval = static_cast<int>(d.integer("packing.checkInterval"));
+    s.kineticDecay = d.real("packing.kineticDecay");
+    s.placementTries = static_cast<int>(d.integer("placement.tries"));
+    s.placementLevelStep = d.real("placement.levelStep");
+    s.rainDamping = d.real("rain.damping");
+    s.rainRatio = d.real("rain.ratio");
+    s.rainMaxTime = d.real("rain.maxTime");
+    const std::string control = d.text("compaction.control");
+    s.compaction = control == "force"          ? ballast::CompactionControl::Force
+                   : control == "displacement" ? ballast::CompactionControl::Displacement
+                                               : ballast::CompactionControl::None;
+    s.compactionPressure = d.real("compaction.pressure");
+    s.compactionLevel = d.real("compaction.level");
+    s.compactionSpeed = d.real("compaction.speed");
+    s.compactionRatio = d.real("compaction.ratio");
+    s.compactionMaxTime = d.real("compaction.maxTime");
+    s.slopeWalls = d.flag("relax.slopeWalls");
+    s.relaxDamping = d.real("relax.damping");
+    s.relaxRatio = d.real("relax.ratio");
+    s.relaxMaxTime = d.real("relax.maxTime");
+    s.threads = threads;
+    s.progressInterval = progressInterval;
+    return s;
+}
+
+void writeReport(tool::Context& ctx, const ballast::PackingResult& result, const ballast::BedMeasures& m,
+                 const std::vector<ballast::ProfilePoint>& profile) {
+    const auto out = ctx.caseDirectory().postProcessing("packBed");
+    caseio::CsvTable summary({{"clusters", "-"}, {"spheres", "-"}, {"solid volume", "m^3"}, {"section porosity", "-"},
+                              {"core porosity", "-"}, {"coordination", "-"}, {"sphere coordination", "-"},
+                              {"mean particle size", "m"}, {"trimmed", "-"}, {"bonds broken while relaxing", "-"}});
+    summary.addRow({static_cast<double>(m.clusters), static_cast<double>(m.spheres), m.solidVolume, m.sectionPorosity,
+                    m.corePorosity, m.coordination, m.sphereCoordination, m.meanSieveSize,
+                    static_cast<double>(result.trimmed), static_cast<double>(result.bondsBrokenWhileRelaxing)});
+    summary.write(out / "summary.csv");
+    caseio::CsvTable phases({{"phase", "-"}, {"steps", "-"}, {"simulated time", "s"}, {"wall time", "s"},
+                             {"final ratio", "-"}, {"converged", "-"}});
+    Log& log = Log::instance();
+    log.line("\nphase      steps   simulated [s]   wall [s]   ratio");
+    for (std::size_t k = 0; k < result.phases.size(); ++k) {
+        const auto& p = result.phases[k];
+        phases.addRow({static_cast<double>(k), static_cast<double>(p.steps), p.simulatedTime, p.wallTime, p.finalRatio,
+                       p.converged ? 1.0 : 0.0});
+        char line[128];
+        std::snprintf(line, sizeof line, "%-8s %8lld %15.4g %10.1f %9.3g", p.name.c_str(), static_cast<long long>(p.steps),
+                      p.simulatedTime, p.wallTime, p.finalRatio);
+        log.line(line);
+    }
+    phases.write(out / "phases.csv");
+    caseio::CsvTable profileTable({{"x", "m"}, {"surface", "m"}, {"target", "m"}, {"difference", "m"}});
+    caseio::PlotSpec plot{"Bed surface against the target section", "x [m]", "z [m]", false, {}};
+    caseio::PlotSeries surface("bed surface (highest sphere top)"), target("target section", "lines");
+    for (const auto& p : profile) {
+        profileTable.addRow({p.x, p.surface, p.target, p.surface - p.target});
+        if (!std::isnan(p.surface)) {
+            surface.x.push_back(p.x);
+            surface.y.push_back(p.surface);
+        }
+        target.x.push_back(p.x);
+        target.y.push_back(p.target);
+    }
+    profileTable.write(out / "profile.csv");
+    plot.series = {target, surface};
+    caseio::plotPng(out / "profile.png", plot);
+
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "\nbed: %zu clusters, %zu spheres, solid %.4g m^3\n"
+                  "porosity in the section %.4f, in the core %.4f (%zu samples)\n"
+                  "coordination %.2f particles per particle, %.2f spheres of other particles per sphere",
+                  m.clusters, m.spheres, m.solidVolume, m.sectionPorosity, m.corePorosity, m.coreSamples,
+                  m.coordination, m.sphereCoordination);
+    log.line(text);
+}
+
+void pack(tool::Context& ctx) {
+    const ballast::MaterialSet materials = apps::readMaterials(ctx.dictionary("constant/materials"));
+    const geometry::BedSection section(apps::readBedSection(ctx.dictionary("constant/bedSection")), "constant/bedSection");
+    const auto settings = readSettings(ctx.dictionary("system/packBedDict"), ctx.threads(), ctx.progressInterval());
+
+    caseio::StateExtras input;
+    const core::State templatesState = caseio::readState(ctx.caseDirectory().stage(ctx.inputStage()), &input);
+    const std::vector<double>& sieveSizes = input.numbers["sieveSize"];
+    const auto templates = ballast::templatesFromState(templatesState, sieveSizes);
+    Random rng(static_cast<std::uint64_t>(ctx.control().integer("run.seed")));
+    rng.restore(input.rng); // continue the gradation's stream
+
+    caseio::StageWriter stage(ctx.caseDirectory(), "packBed", ctx.overwrite());
+    const ballast::PackingResult result = ballast::packBed(templates, section, materials, settings, rng);
+
+    const auto measures = ballast::measureBed(result.state, section.base(), section.size().modelLength, sieveSizes,
+                                              static_cast<std::uint64_t>(ctx.control().integer("run.seed")));
+    const double bin = ctx.dictionary("system/packBedDict").real("report.profileBin");
+    const auto profile = ballast::surfaceProfile(result.state, section.base(), bin > 0 ? bin : measures.meanSieveSize);
+
+    caseio::StateExtras extras;
+    extras.numbers["sieveSize"] = sieveSizes;
+    extras.rng = rng.state();
+    caseio::writeState(stage.folder(), result.state, extras);
+    writeReport(ctx, result, measures, profile);
+    ctx.stageInfo().set("clusters", std::to_string(measures.clusters));
+    ctx.stageInfo().set("spheres", std::to_string(measures.spheres));
+    ctx.stageInfo().set("sectionPorosity", formatNumber(measures.sectionPorosity));
+    ctx.stageInfo().set("coordination", formatNumber(measures.coordination));
+    ctx.stageInfo().set("end", tool::timestamp());
+    stage.commit(ctx.stageInfo());
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    const tool::ToolSpec spec{"packBed",
+                              "rain, compact, trim and relax the ballast bed",
+                              "generateGradation",
+                              "packBed",
+                              {&packBedDict(), &apps::materialsSchema(), &apps::bedSectionSchema()},
+                              false};
+    return tool::run(argc, argv, spec, pack);
+}

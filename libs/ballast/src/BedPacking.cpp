@@ -1,0 +1,396 @@
+#include "bdem/ballast/BedPacking.h"
+
+#include "bdem/base/Error.h"
+#include "bdem/base/Log.h"
+#include "bdem/base/Progress.h"
+#include "bdem/base/Random.h"
+#include "bdem/core/Simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <unordered_map>
+
+namespace bdem::ballast {
+
+using core::Mat3;
+using core::Quat;
+
+namespace {
+
+/// A uniformly distributed random rotation (normalised 4-d Gaussian).
+Quat randomRotation(Random& rng) {
+    Quat q(rng.normal(), rng.normal(), rng.normal(), rng.normal());
+    return q.normalized();
+}
+
+/// Exact mass properties of non-overlapping equal spheres.
+core::MassProperties clusterMassProperties(const std::vector<Vec3>& centres, double radius, double density) {
+    core::MassProperties total;
+    for (const Vec3& c : centres) total.centroid += c;
+    total.centroid /= static_cast<double>(centres.size());
+    for (const Vec3& c : centres) {
+        const core::MassProperties one = core::solidSphere(c, radius, density);
+        const Vec3 d = c - total.centroid;
+        total.mass += one.mass;
+        total.volume += one.volume;
+        total.inertia += one.inertia + one.mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
+    }
+    return total;
+}
+
+/// Sphere centres hashed into cubic cells, for overlap tests while placing.
+class SphereHash {
+public:
+    explicit SphereHash(double cell) : cell_(cell) {}
+    bool overlaps(const Vec3& x, double r) const {
+        const auto c = cellOf(x);
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const auto it = cells_.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
+                    if (it == cells_.end()) continue;
+                    for (const auto& [y, ry] : it->second)
+                        if ((y - x).squaredNorm() < (r + ry) * (r + ry)) return true;
+                }
+        return false;
+    }
+    void insert(const Vec3& x, double r) {
+        const auto c = cellOf(x);
+        cells_[key(c[0], c[1], c[2])].emplace_back(x, r);
+    }
+
+private:
+    std::array<long, 3> cellOf(const Vec3& x) const {
+        return {static_cast<long>(std::floor(x.x() / cell_)), static_cast<long>(std::floor(x.y() / cell_)),
+                static_cast<long>(std::floor(x.z() / cell_))};
+    }
+    static std::uint64_t key(long x, long y, long z) {
+        return (static_cast<std::uint64_t>(x + (1 << 20)) << 42) ^ (static_cast<std::uint64_t>(y + (1 << 20)) << 21) ^
+               static_cast<std::uint64_t>(z + (1 << 20));
+    }
+    double cell_;
+    std::unordered_map<std::uint64_t, std::vector<std::pair<Vec3, double>>> cells_;
+};
+
+struct Placed {
+    std::vector<Vec3> centres;
+    double radius;
+};
+
+/// Random sequential placement from the floor up: each particle is tried at random positions and
+/// orientations in a band above the current level; when a batch of tries fails, the level rises.
+std::vector<Placed> placeWithoutOverlaps(const std::vector<ClusterTemplate>& templates, const Vec3& lo, const Vec3& hi,
+                                         const PackingSettings& settings, Random& rng) {
+    double largest = 0;
+    for (const ClusterTemplate& t : templates) largest = std::max(largest, t.radius);
+    SphereHash hash(2.0 * largest);
+    std::vector<Placed> placed;
+    double level = lo.z();
+    for (const ClusterTemplate& t : templates) {
+        const double reach = t.boundingRadius();
+        for (;;) {
+            bool accepted = false;
+            for (int attempt = 0; attempt < settings.placementTries && !accepted; ++attempt) {
+                const Vec3 centre(rng.uniform(lo.x() + reach, hi.x() - reach), rng.uniform(lo.y(), hi.y()),
+                                  level + reach * (1.0 + 2.0 * rng.uniform()));
+                const Mat3 rotation = randomRotation(rng).toRotationMatrix();
+                Placed p{{}, t.radius};
+                bool fits = true;
+                for (const Vec3& offset : t.centres) {
+                    const Vec3 x = centre + rotation * offset;
+                    const double r = t.radius;
+                    if (x.x() - r < lo.x() || x.x() + r > hi.x() || x.y() - r < lo.y() || x.y() + r > hi.y() ||
+                        x.z() - r < lo.z() || hash.overlaps(x, r)) {
+                        fits = false;
+                        break;
+                    }
+                    p.centres.push_back(x);
+                }
+                if (!fits) continue;
+                for (const Vec3& x : p.centres) hash.insert(x, t.radius);
+                placed.push_back(std::move(p));
+                accepted = true;
+            }
+            if (accepted) break;
+            level += settings.placementLevelStep * reach;
+        }
+    }
+    return placed;
+}
+
+std::string phaseDetails(core::Simulation& sim, double ratio) {
+    char text[200];
+    std::snprintf(text, sizeof text, "t = %.4g s  Ek = %.3g J  ratio = %.3g  dt = %.3g s", sim.time(),
+                  sim.energy().kinetic, ratio, sim.timeStep());
+    return text;
+}
+
+/// Step until the ratio criterion holds (checked every checkInterval steps) or maxTime passes.
+/// `ready` must also hold for the phase to end (the ratio alone can be small while particles still fall
+/// or before the plate has arrived).
+PhaseReport runPhase(core::Simulation& sim, const std::string& name, double ratioTarget, double maxTime,
+                     const PackingSettings& settings, const std::function<void()>& everyCheck = {},
+                     const std::function<bool()>& ready = {}, bool waitForKineticDecay = true) {
+    PhaseReport report;
+    report.name = name;
+    Stopwatch clock;
+    const double start = sim.time();
+    const std::int64_t firstStep = sim.stepCount();
+    const double expectedSteps = maxTime / sim.timeStep();
+    Progress progress(name, expectedSteps, settings.progressInterval);
+    double ratio = INFINITY, peakKinetic = 0;
+    while (sim.time() - start < maxTime) {
+        sim.step(settings.checkInterval);
+        if (everyCheck) everyCheck();
+        ratio = sim.particleUnbalancedForceRatio();
+        // A bed that is still springing back can show a small ratio (its interior is squeezed evenly), so
+        // the motion must also have died down from its peak in this phase.
+        const double kinetic = sim.energy().kinetic;
+        peakKinetic = std::max(peakKinetic, kinetic);
+        progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio));
+        const bool calm = !waitForKineticDecay || kinetic <= settings.kineticDecay * peakKinetic;
+        if (ratio < ratioTarget && calm && (!ready || ready())) {
+            report.converged = true;
+            break;
+        }
+    }
+    progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio), true);
+    report.steps = sim.stepCount() - firstStep;
+    report.simulatedTime = sim.time() - start;
+    report.wallTime = clock.seconds();
+    report.finalRatio = ratio;
+    Log::instance().line(name + ": " + (report.converged ? "reached" : "did not reach") + " ratio " +
+                         formatNumber(ratioTarget) + " after " + std::to_string(report.steps) + " steps, " +
+                         formatNumber(report.simulatedTime) + " s simulated, " + formatDuration(report.wallTime));
+    return report;
+}
+
+double topOfBed(const core::Simulation& sim) {
+    double top = 0;
+    for (std::size_t s = 0; s < sim.sphereCount(); ++s) top = std::max(top, sim.positions()[s].z() + sim.radii()[s]);
+    return top;
+}
+
+/// Turn every clump into free member spheres joined by bonds at the template's tangent pairs; the
+/// material's density goes back to `density`.
+core::State clumpsToClusters(const core::State& in, const std::vector<ClusterTemplate>& templates,
+                             const std::vector<int>& clumpTemplate, double density, const core::BondStrength& strength) {
+    core::State s = in;
+    for (core::Material& m : s.materials) m.density = density;
+    for (std::size_t c = 0; c < in.clumpMass.size(); ++c) {
+        const ClusterTemplate& t = templates[clumpTemplate[c]];
+        const Mat3 rotation = in.clumpOrientation[c].toRotationMatrix();
+        for (int k = in.clumpBegin[c]; k < in.clumpEnd[c]; ++k) {
+            const double r = s.radius[k];
+            const double mass = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+            const Vec3 arm = rotation * in.memberOffset[k];
+            s.velocity[k] = in.clumpVelocity[c] + in.clumpSpin[c].cross(arm);
+            s.spin[k] = in.clumpSpin[c];
+            s.mass[k] = mass;
+            s.inverseMass[k] = 1.0 / mass;
+            s.inverseInertia[k] = 1.0 / (0.4 * mass * r * r);
+            s.clump[k] = -1;
+            s.memberOffset[k] = Vec3::Zero();
+            s.dofs[k] = core::FreeDofs;
+        }
+        for (const auto& [a, b] : t.bonds) {
+            core::Bond bond;
+            bond.i = in.clumpBegin[c] + a;
+            bond.j = in.clumpBegin[c] + b;
+            bond.strength = strength;
+            s.bonds.push_back(bond);
+        }
+    }
+    for (auto* v : {&s.clumpPosition, &s.clumpVelocity, &s.clumpSpin, &s.clumpAngularMomentum, &s.clumpInertia,
+                    &s.clumpForce, &s.clumpTorque, &s.clumpExternalForce, &s.clumpExternalTorque,
+                    &s.clumpPreviousPosition, &s.clumpPreviousVelocity})
+        v->clear();
+    s.clumpOrientation.clear();
+    s.clumpPreviousOrientation.clear();
+    s.clumpMass.clear();
+    s.clumpDofs.clear();
+    s.clumpBegin.clear();
+    s.clumpEnd.clear();
+    s.clumpDampingAcc.clear();
+    s.clumpWorkAcc.clear();
+    // The neighbour list is rebuilt with the bonds in it; the ledger starts afresh from here.
+    s.prepared = false;
+    s.energyStarted = false;
+    s.rebaselineEnergy = false;
+    s.previousVelocity.clear();
+    s.previousSpin.clear();
+    s.accFriction.clear();
+    s.accDashpot.clear();
+    s.accBondBreak.clear();
+    s.accDamping.clear();
+    s.accBoundary.clear();
+    s.previousKeptAt = -1;
+    return s;
+}
+
+} // namespace
+
+PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geometry::BedSection& section,
+                      const MaterialSet& materials, const PackingSettings& settings, Random& rng) {
+    if (templates.empty()) throw InputError("packBed: the gradation stage holds no particles");
+    PackingResult result;
+    Log& log = Log::instance();
+    const double halfWidth = section.halfWidthAtFormation();
+    const double length = section.size().modelLength;
+    const Vec3 lo(-halfWidth, 0.0, 0.0), hi(halfWidth, length, INFINITY);
+
+    // ---- placement -------------------------------------------------------------------------------------
+    Stopwatch clock;
+    const std::vector<Placed> placed = placeWithoutOverlaps(templates, lo, hi, settings, rng);
+    double columnTop = 0;
+    for (const Placed& p : placed)
+        for (const Vec3& x : p.centres) columnTop = std::max(columnTop, x.z() + p.radius);
+    result.placed = placed.size();
+    log.line("placed " + std::to_string(placed.size()) + " particles without overlaps in a column " +
+             formatNumber(columnTop) + " m high, in " + formatDuration(clock.seconds()));
+    result.phases.push_back(PhaseReport{"place", 0, 0, clock.seconds(), 0, true});
+
+    // ---- the scene: rigid clumps at scaled density, floor, sides and ends ------------------------------
+    core::Simulation sim;
+    core::Settings engine;
+    engine.gravity = Vec3(0, 0, -9.81);
+    engine.localDamping = settings.rainDamping;
+    engine.stiffnessConvention = materials.convention;
+    engine.trackEnergy = false;
+    engine.threads = settings.threads;
+    engine.domainMin = Vec3(-2 * halfWidth, -length, -1.0);
+    engine.domainMax = Vec3(2 * halfWidth, 2 * length, columnTop + 10.0);
+    sim.setSettings(engine);
+    core::Material scaled = materials.ballast;
+    scaled.density *= settings.densityScale;
+    const int ballast = sim.addMaterial(scaled);
+    sim.addPlane("floor", Vec3(0, 0, 0), Vec3(0, 0, 1), materials.wall);
+    sim.addPlane("sideLow", Vec3(-halfWidth, 0, 0), Vec3(1, 0, 0), materials.wall);
+    sim.addPlane("sideHigh", Vec3(halfWidth, 0, 0), Vec3(-1, 0, 0), materials.wall);
+    sim.addPlane("endLow", Vec3(0, 0, 0), Vec3(0, 1, 0), materials.wall);
+    sim.addPlane("endHigh", Vec3(0, length, 0), Vec3(0, -1, 0), materials.wall);
+    std::vector<int> clumpTemplate;
+    for (std::size_t p = 0; p < placed.size(); ++p) {
+        const core::MassProperties props = clusterMassProperties(placed[p].centres, placed[p].radius, scaled.density);
+        sim.addClump(placed[p].centres, std::vector<double>(placed[p].centres.size(), placed[p].radius), ballast, &props,
+                     static_cast<int>(p));
+        clumpTemplate.push_back(static_cast<int>(p));
+    }
+    sim.setAutomaticTimeStep(settings.timeStepSafety);
+    log.line("rain: " + std::to_string(sim.sphereCount()) + " spheres in " + std::to_string(sim.clumpCount()) +
+             " rigid particles, density scaled by " + formatNumber(settings.densityScale) + ", first step " +
+             formatNumber(sim.timeStep()) + " s");
+
+    // ---- rain -------------------------------------------------------------------------------------------
+    // not before the top of the column could have landed (free fall slowed by the local damping)
+    const double fallTime = std::sqrt(2.0 * columnTop / (9.81 * (1.0 - settings.rainDamping)));
+    const double rainStart = sim.time();
+    result.phases.push_back(runPhase(sim, "rain", settings.rainRatio, std::max(settings.rainMaxTime, fallTime), settings,
+                                     {}, [&] { return sim.time() - rainStart > fallTime; }));
+
+    // ---- compaction with a temporary plate ------------------------------------------------------------------
+    if (settings.compaction != CompactionControl::None) {
+        const double top = topOfBed(sim);
+        const double plateArea = 2.0 * section.halfWidthAtSleeperBase() * length;
+        const int plate = sim.addPlane("compactionPlate", Vec3(0, 0, top), Vec3(0, 0, -1), materials.wall);
+        // The bed weighs densityScale times its real weight here; the plate load follows, so plate load
+        // and weight keep the ratio they have at the real density.
+        const double force = settings.compactionPressure * plateArea * settings.densityScale;
+        std::function<void()> control;
+        std::function<bool()> arrived;
+        if (settings.compaction == CompactionControl::Force) {
+            arrived = [&sim, plate, force] { return -sim.walls()[plate].force.z() > 0.95 * force; };
+            // velocity = gain (target - measured), full speed with no contact
+            sim.setWallServo(plate, Vec3(0, 0, -1), force, settings.compactionSpeed / force, settings.compactionSpeed);
+        } else {
+            if (!(settings.compactionLevel < top))
+                log.line("compaction: the plate starts at " + formatNumber(top) + " m, below its target level " +
+                         formatNumber(settings.compactionLevel) + " m; it stays put");
+            sim.setWallVelocity(plate, Vec3(0, 0, settings.compactionLevel < top ? -settings.compactionSpeed : 0.0));
+            control = [&sim, plate, &settings] {
+                if (sim.walls()[plate].point.z() <= settings.compactionLevel) sim.setWallVelocity(plate, Vec3::Zero());
+            };
+            arrived = [&sim, plate, &settings] { return sim.walls()[plate].velocity.z() == 0.0; };
+        }
+        result.phases.push_back(
+            runPhase(sim, "compact", settings.compactionRatio, settings.compactionMaxTime, settings, control, arrived));
+        log.line("compaction: plate at " + formatNumber(sim.walls()[plate].point.z()) + " m, pressure on the bed " +
+                 formatNumber(-sim.walls()[plate].force.z() / settings.densityScale / plateArea) +
+                 " Pa at the real density");
+    }
+
+    // ---- trim to the section (centroid rule) ------------------------------------------------------------
+    core::State state = sim.saveState();
+    std::vector<bool> keep(state.radius.size(), true);
+    std::vector<int> keptTemplate;
+    for (std::size_t c = 0; c < state.clumpMass.size(); ++c) {
+        const Vec3& x = state.clumpPosition[c];
+        if (section.base().contains(geometry::Vec2(x.x(), x.z()))) keptTemplate.push_back(clumpTemplate[c]);
+        else {
+            ++result.trimmed;
+            for (int k = state.clumpBegin[c]; k < state.clumpEnd[c]; ++k) keep[k] = false;
+        }
+    }
+    state = core::keepSpheres(state, keep);
+    // floor and ends stay; the plate and the vertical sides go (the lists are rebuilt on loading)
+    state.walls = {state.walls[0], state.walls[3], state.walls[4]};
+    state.prepared = false;
+    state.energyStarted = false;
+    result.clusterTemplate = keptTemplate;
+    log.line("trim: removed " + std::to_string(result.trimmed) + " particles whose centroid lies outside the section; " +
+             std::to_string(keptTemplate.size()) + " remain");
+
+    // ---- the slopes: walls just outside the trimmed surface, or free ----------------------------------------
+    core::Simulation bed;
+    bed.loadState(state);
+    if (settings.slopeWalls) {
+        const double slope = section.size().slope;
+        for (int side : {-1, 1}) {
+            const Vec3 normal = Vec3(-side, 0.0, -slope).normalized();
+            Vec3 point(side * halfWidth, 0.0, 0.0);
+            double clearance = 0;
+            for (std::size_t k = 0; k < state.radius.size(); ++k)
+                clearance = std::min(clearance, normal.dot(state.position[k] - point) - state.radius[k]);
+            point += clearance * normal; // moved out until no sphere touches it
+            bed.addPlane(side < 0 ? "slopeLow" : "slopeHigh", point, normal, materials.wall);
+        }
+    }
+
+    // ---- settle the trimmed bed as rigid particles, mass still scaled ----------------------------------------
+    core::Settings settleSettings = bed.settings();
+    settleSettings.localDamping = settings.relaxDamping;
+    bed.setSettings(settleSettings);
+    bed.setAutomaticTimeStep(settings.timeStepSafety);
+    result.phases.push_back(runPhase(bed, "settle", settings.relaxRatio, settings.relaxMaxTime, settings));
+
+    // ---- unload: weight back to the real one -------------------------------------------------------------------
+    // Gravity / densityScale on densityScale times the mass gives the real weight, so the contacts unload
+    // elastically to the forces of the real bed while the clumps' long step still holds.
+    core::Settings unload = bed.settings();
+    unload.gravity = Vec3(0, 0, -9.81 / settings.densityScale);
+    bed.setSettings(unload);
+    result.phases.push_back(runPhase(bed, "unload", settings.relaxRatio, settings.relaxMaxTime, settings));
+
+    // ---- bonded clusters at the real density and gravity: the same forces, so a short check ----------------
+    state = clumpsToClusters(bed.saveState(), templates, keptTemplate, materials.ballast.density, materials.bond);
+    state.settings.gravity = Vec3(0, 0, -9.81);
+    core::Simulation clusters;
+    clusters.loadState(state);
+    clusters.setAutomaticTimeStep(settings.timeStepSafety);
+    const std::size_t brokenBefore = clusters.bondBreaks().size();
+    // the clusters start from the clumps' equilibrium, so only the ratio is waited for
+    PhaseReport relax = runPhase(clusters, "relax", settings.relaxRatio, settings.relaxMaxTime, settings, {}, {}, false);
+    result.phases.push_back(relax);
+    result.bondsBrokenWhileRelaxing = clusters.bondBreaks().size() - brokenBefore;
+    if (!relax.converged)
+        throw NumericalError("relax: the unbalanced-force ratio is " + formatNumber(relax.finalRatio) + " after " +
+                             formatNumber(relax.simulatedTime) + " s, above the target " +
+                             formatNumber(settings.relaxRatio) +
+                             "; raise relax.maxTime or relax.ratio in system/packBedDict");
+    result.state = clusters.saveState();
+    return result;
+}
+
+} // namespace bdem::ballast

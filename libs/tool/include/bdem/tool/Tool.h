@@ -1,0 +1,73 @@
+#pragma once
+// The shared runtime of every BallastDEM executable: common options, banner, dictionaries with -set
+// overrides, the effective settings in the log, exceptions mapped to exit codes, timing and `End`.
+//
+// Exit codes: 0 ok, 1 input or case error, 2 numerical or internal failure, 3 refused overwrite.
+
+#include "bdem/caseio/CaseDirectory.h"
+#include "bdem/config/Dictionary.h"
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace bdem::tool {
+
+/// What a tool is: its name, the stage it writes and reads, and the dictionaries it takes.
+struct ToolSpec {
+    std::string name;
+    std::string purpose;
+    std::string inputStage;  ///< natural predecessor ("" for none); -from overrides
+    std::string outputStage; ///< usually the tool's name
+    std::vector<const config::Schema*> dictionaries; ///< besides system/controlDict
+    bool resumable = false;
+};
+
+/// The schema of system/controlDict, shared by all tools.
+const config::Schema& controlDictSchema();
+
+/// What a running tool sees.
+class Context {
+public:
+    const caseio::CaseDirectory& caseDirectory() const { return *case_; }
+    /// A dictionary by its file name (e.g. "system/packBedDict").
+    const config::Dictionary& dictionary(const std::string& file) const;
+    const config::Dictionary& control() const { return dictionary("system/controlDict"); }
+    /// The stage to read: -from, else the tool's natural predecessor.
+    const std::string& inputStage() const { return input_; }
+    bool overwrite() const { return overwrite_; }
+    bool resume() const { return resume_; }
+    int threads() const { return threads_; }
+    double progressInterval() const;
+    const ToolSpec& spec() const { return spec_; }
+    /// Provenance filled in by the runtime (tool, version, command line, dictionary hashes, times); tools
+    /// add their counts and results before writing the stage.
+    caseio::StageInfo& stageInfo() { return info_; }
+    /// Throws InputError when the input stage is missing, naming the tool that makes it.
+    void requireInput() const;
+
+private:
+    friend int run(int, char**, const ToolSpec&, const std::function<void(Context&)>&);
+    explicit Context(const ToolSpec& spec) : spec_(spec) {}
+    const ToolSpec& spec_;
+    std::unique_ptr<caseio::CaseDirectory> case_;
+    std::map<std::string, config::Dictionary> dictionaries_;
+    std::string input_;
+    bool overwrite_ = false, resume_ = false;
+    int threads_ = 1;
+    caseio::StageInfo info_;
+};
+
+/// Run a tool: parse the command line, print the banner, read the dictionaries, call `job`, map its
+/// exceptions to exit codes. Returns the exit code for main.
+int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Context&)>& job);
+
+/// "0.1.0 (git abc1234)".
+std::string versionText();
+
+/// Current local time as ISO 8601.
+std::string timestamp();
+
+} // namespace bdem::tool

@@ -1,0 +1,226 @@
+#include "bdem/tool/Tool.h"
+
+#include "bdem/base/Error.h"
+#include "bdem/base/Log.h"
+#include "bdem/base/Progress.h"
+#include "bdem/tool/Version.h"
+
+#include <boost/program_options.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <ctime>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+namespace po = boost::program_options;
+
+namespace bdem::tool {
+
+const config::Schema& controlDictSchema() {
+    static const config::Schema schema = [] {
+        config::Schema s("system/controlDict", "settings shared by every tool of the case");
+        s.integer("run.seed", 1, config::closed(0, 4294967295.0),
+                  "seed of every random choice (particle sizes, shapes, placement) [-]")
+            .integer("run.threads", 1, config::closed(0, 1024),
+                     "threads per tool; 0 uses every core; results do not depend on it [-]")
+            .real("run.progressInterval", 5.0, config::positive(), "wall time between progress lines [s]");
+        return s;
+    }();
+    return schema;
+}
+
+std::string versionText() { return std::string(BDEM_VERSION) + " (git " + BDEM_GIT_HASH + ")"; }
+
+std::string timestamp() {
+    const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+    char text[40];
+    std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S%z", std::localtime(&now));
+    return text;
+}
+
+const config::Dictionary& Context::dictionary(const std::string& file) const {
+    const auto it = dictionaries_.find(file);
+    if (it == dictionaries_.end()) throw Error("internal: " + spec_.name + " did not declare " + file);
+    return it->second;
+}
+
+double Context::progressInterval() const { return control().real("run.progressInterval"); }
+
+void Context::requireInput() const { case_->requireStage(input_, spec_.name); }
+
+namespace {
+
+void printFramed(const std::string& tool, const std::string& kind, const std::string& message, int code) {
+    std::ostringstream out;
+    out << "\n--> " << tool << ": " << kind << "\n";
+    std::istringstream lines(message);
+    std::string line;
+    while (std::getline(lines, line)) out << "    " << line << "\n";
+    out << "    (exit code " << code << ")\n\n";
+    std::cout.flush();
+    std::cerr << out.str();
+    std::cerr.flush();
+}
+
+std::string hostName() {
+    char name[256] = {0};
+    if (::gethostname(name, sizeof name - 1) != 0) return "?";
+    return name;
+}
+
+} // namespace
+
+int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Context&)>& job) {
+    Context context(spec);
+    Stopwatch clock;
+    std::vector<const config::Schema*> schemas = {&controlDictSchema()};
+    schemas.insert(schemas.end(), spec.dictionaries.begin(), spec.dictionaries.end());
+    try {
+        po::options_description options("Options");
+        options.add_options()("case", po::value<std::string>()->default_value("."), "case directory")(
+            "from", po::value<std::string>(),
+            spec.inputStage.empty() ? "input stage" : ("input stage (default: " + spec.inputStage + ")").c_str())(
+            "overwrite", "replace an existing output stage")(
+            "threads", po::value<int>(), "threads (overrides run.threads of system/controlDict)")(
+            "set", po::value<std::vector<std::string>>()->composing(),
+            "override a dictionary key: -set section.key=value (repeatable)")(
+            "printDict", po::value<std::string>()->implicit_value("all"),
+            "print the commented default dictionaries (or the one named, e.g. -printDict system/controlDict)")(
+            "help", "print this help")("version", "print the version");
+        if (spec.resumable) options.add_options()("resume", "continue from the last checkpoint");
+        po::variables_map vm;
+        try {
+            po::store(po::command_line_parser(argc, argv)
+                          .options(options)
+                          .style(po::command_line_style::unix_style | po::command_line_style::allow_long_disguise)
+                          .run(),
+                      vm);
+            po::notify(vm);
+        } catch (const po::error& e) {
+            throw InputError(std::string("command line: ") + e.what() + " (" + spec.name + " -help lists the options)");
+        }
+        if (vm.count("help")) {
+            std::cout << spec.name << ": " << spec.purpose << "\n\nUsage: " << spec.name << " [options]\n"
+                      << "Reads " << (spec.inputStage.empty() ? std::string("no stage") : "stages/" + spec.inputStage)
+                      << " and the dictionaries";
+            for (const config::Schema* s : schemas) std::cout << " " << s->file();
+            std::cout << "; writes stages/" << spec.outputStage << ".\n\n";
+            // single-dash spelling is the documented one
+            std::ostringstream text;
+            text << options;
+            std::string help = text.str();
+            for (std::size_t p = help.find("  --"); p != std::string::npos; p = help.find("  --", p + 3))
+                help.replace(p, 4, "  -");
+            std::cout << help << "\nExit codes: 0 ok, 1 input or case error, 2 numerical or internal failure, "
+                         "3 refused overwrite.\n";
+            return 0;
+        }
+        if (vm.count("version")) {
+            std::cout << spec.name << " " << versionText() << "\n";
+            return 0;
+        }
+        if (vm.count("printDict")) {
+            const std::string which = vm["printDict"].as<std::string>();
+            bool found = false;
+            for (const config::Schema* s : schemas)
+                if (which == "all" || which == s->file()) {
+                    std::cout << s->commentedDefaults() << (which == "all" ? "\n" : "");
+                    found = true;
+                }
+            if (!found) {
+                std::string names;
+                for (const config::Schema* s : schemas) names += " " + s->file();
+                throw InputError("-printDict: '" + which + "' is not a dictionary of " + spec.name + "; it reads" + names);
+            }
+            return 0;
+        }
+
+        std::string commandLine;
+        for (int k = 0; k < argc; ++k) {
+        if (k) commandLine += ' ';
+        commandLine += argv[k];
+    }
+        const std::vector<std::string> overrides =
+            vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
+
+        context.case_ = std::make_unique<caseio::CaseDirectory>(vm["case"].as<std::string>());
+        context.input_ = vm.count("from") ? vm["from"].as<std::string>() : spec.inputStage;
+        context.overwrite_ = vm.count("overwrite") > 0;
+        context.resume_ = vm.count("resume") > 0;
+
+        Log& log = Log::instance();
+        log.line("/*---------------------------------------------------------------------------*\\");
+        log.line("  BallastDEM " + versionText() + "   " + spec.name + ": " + spec.purpose);
+        log.line("  case: " + context.case_->root().string() + "   host: " + hostName() + "   pid: " +
+                 std::to_string(::getpid()) + "   date: " + timestamp());
+        log.line("  command: " + commandLine);
+        log.line("\\*---------------------------------------------------------------------------*/");
+
+        // every -set must name a key of one of the tool's dictionaries
+        for (const std::string& text : overrides) {
+            const auto [name, value] = config::splitOverride(text, "-set");
+            bool known = false;
+            std::string nearest;
+            for (const config::Schema* s : schemas) {
+                known = known || s->find(name);
+                if (nearest.empty()) nearest = s->nearest(name);
+            }
+            if (!known) {
+                throw InputError("-set: unknown key '" + name + "' for " + spec.name +
+                                 (nearest.empty() ? "" : "; nearest in its dictionaries: '" + nearest + "'") +
+                                 " (-printDict lists every key)");
+            }
+        }
+        log.line("Effective settings:");
+        for (const config::Schema* s : schemas) {
+            auto d = config::Dictionary::read(*s, context.case_->root(), overrides, s == &controlDictSchema());
+            log.line(d.effectiveSettings());
+            context.info_.set("dictionary " + s->file(), d.fileHash());
+            context.dictionaries_.emplace(s->file(), std::move(d));
+        }
+        long threads = context.control().integer("run.threads");
+        if (vm.count("threads")) {
+            threads = vm["threads"].as<int>();
+            if (threads < 0 || threads > 1024) throw InputError("command line", "-threads", std::to_string(threads), "[0, 1024]");
+        }
+        if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+        context.threads_ = static_cast<int>(threads);
+
+        if (!spec.outputStage.empty() && std::filesystem::exists(context.case_->stage(spec.outputStage)) &&
+            !context.overwrite_ && !context.resume_)
+            throw OverwriteRefused("the stage '" + context.case_->stage(spec.outputStage).string() +
+                                   "' exists and is left as it is; run with -overwrite to replace it");
+        if (!context.input_.empty()) context.requireInput();
+
+        context.info_.set("tool", spec.name);
+        context.info_.set("version", versionText());
+        context.info_.set("commandLine", commandLine);
+        context.info_.set("inputStage", context.input_.empty() ? "none" : context.input_);
+        context.info_.set("threads", std::to_string(context.threads_));
+        context.info_.set("start", timestamp());
+        log.line("Threads: " + std::to_string(context.threads_) + "\n");
+
+        job(context);
+
+        log.line("\n" + spec.name + " finished in " + formatDuration(clock.seconds()) + " wall time");
+        log.line("End");
+        return 0;
+    } catch (const OverwriteRefused& e) {
+        printFramed(spec.name, "refused to overwrite", e.what(), 3);
+        return 3;
+    } catch (const InputError& e) {
+        printFramed(spec.name, "input error", e.what(), 1);
+        return 1;
+    } catch (const NumericalError& e) {
+        printFramed(spec.name, "numerical failure", e.what(), 2);
+        return 2;
+    } catch (const std::exception& e) {
+        printFramed(spec.name, "internal failure", e.what(), 2);
+        return 2;
+    }
+}
+
+} // namespace bdem::tool

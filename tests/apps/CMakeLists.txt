@@ -1,0 +1,7 @@
+add_executable(checkStage ${PROJECT_SOURCE_DIR}/tests/support/checkStage.cpp)
+target_link_libraries(checkStage PRIVATE bdem::caseio bdem::core)
+bdem_set_warnings(checkStage)
+set_target_properties(checkStage PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_test(NAME apps.toolBehaviour COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/toolBehaviour.sh ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(apps.toolBehaviour PROPERTIES LABELS apps TIMEOUT 300)

@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# What every tool must do with bad input, missing stages, overwrites, kills, -help and -printDict.
+# Usage: toolBehaviour.sh BIN_DIR  (runs in a temporary case; exits non-zero on the first failed check)
+set -uo pipefail
+bin="$1"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+expect() { # expect CODE PATTERN -- command...: exit code and a pattern in stderr+stdout
+  local code="$1" pattern="$2"
+  shift 3
+  local out
+  out=$("$@" 2>&1)
+  local got=$?
+  [ "$got" = "$code" ] || fail "'$*' exited $got, expected $code; output: $(echo "$out" | tail -5)"
+  echo "$out" | grep -q -- "$pattern" || fail "'$*' output lacks '$pattern': $(echo "$out" | tail -5)"
+}
+
+small=(-set section.topWidth=0.3 -set section.thickness=0.1 -set section.cribHeight=0.05
+       -set section.shoulderHeap=0.03 -set section.shoulderStart=0.05 -set section.modelLength=0.12)
+case="$work/case"
+mkdir -p "$case/system" "$case/constant"
+for tool in generateGradation packBed; do
+  # -help, -version and -printDict work without a case
+  expect 0 "Usage: $tool" -- "$bin/$tool" -help
+  expect 0 "$tool 0." -- "$bin/$tool" -version
+  expect 0 "run.seed = 1" -- "$bin/$tool" -printDict
+  expect 0 "section.topWidth\|topWidth = 3.6" -- "$bin/$tool" -printDict constant/bedSection
+  expect 1 "is not a dictionary" -- "$bin/$tool" -printDict system/nothing
+  expect 1 "unrecognised option\|unknown option\|unrecognized" -- "$bin/$tool" -case "$case" -bogus
+  # a missing dictionary names the file and the way to make one
+  expect 1 "system/${tool}Dict: dictionary not found" -- "$bin/$tool" -case "$case"
+done
+expect 1 "does not exist" -- "$bin/generateGradation" -case "$work/nowhere"
+
+touch "$case/system/generateGradationDict" "$case/system/packBedDict" "$case/constant/materials" "$case/constant/bedSection"
+cat > "$case/constant/gradation.csv" <<'CSV'
+sieve size [mm],passing [%],lower [%],upper [%]
+22.4,1.5,0,3
+31.5,13,1,25
+40,47.5,30,65
+50,84.5,70,99
+63,100,100,100
+CSV
+gg=("$bin/generateGradation" -case "$case" "${small[@]}" -set clusters.maxSpheres=10)
+
+# a typo in a dictionary: the message names the file, the key and the nearest valid one
+printf '[clusters]\nminSphere = 8\n' > "$case/system/generateGradationDict"
+expect 1 "did you mean 'clusters.minSpheres'" -- "${gg[@]}"
+printf '[clusters]\nminSpheres = 2\n' > "$case/system/generateGradationDict"
+expect 1 "clusters.minSpheres' = 2 is not allowed; allowed range: \[4, 1000\]" -- "${gg[@]}"
+printf '[amount]\nporosity = 0.4.1\n' > "$case/system/generateGradationDict"
+expect 1 "'0.4.1'" -- "${gg[@]}"
+: > "$case/system/generateGradationDict"
+printf '[ballast]\nnormalStiffness = -1e8\n' > "$case/constant/materials"
+expect 1 "constant/materials: 'ballast.normalStiffness' = -1e8" -- "${gg[@]}"
+: > "$case/constant/materials"
+expect 1 "unknown key 'clusters.maxSphere'" -- "${gg[@]}" -set clusters.maxSphere=3
+printf 'sieve size [mm],passing [%%]\n22.4,50\n31.5,40\n63,100\n' > "$case/constant/bad.csv"
+expect 1 "cannot decrease" -- "${gg[@]}" -set curve.file=constant/bad.csv
+
+# the input stage of packBed is missing
+expect 1 "input stage 'generateGradation' is missing" -- "$bin/packBed" -case "$case" "${small[@]}"
+
+# a good run, then a refused overwrite that leaves the stage as it was
+expect 0 "^End" -- "${gg[@]}"
+[ -f "$case/stages/generateGradation/stageInfo" ] || fail "no stage after a good run"
+before=$(cd "$case/stages/generateGradation" && cat * | md5sum)
+expect 3 "refused to overwrite" -- "${gg[@]}"
+after=$(cd "$case/stages/generateGradation" && cat * | md5sum)
+[ "$before" = "$after" ] || fail "a refused overwrite changed the stage"
+grep -q "^tool = generateGradation" "$case/stages/generateGradation/stageInfo" || fail "stageInfo lacks the tool"
+grep -q "^commandLine = " "$case/stages/generateGradation/stageInfo" || fail "stageInfo lacks the command line"
+head -1 "$case/postProcessing/generateGradation/gradation.csv" | grep -q "sieve size \[m\]" || fail "CSV header lacks units"
+
+# a run killed midway leaves no stage, and the next run is not disturbed by what it left
+"$bin/packBed" -case "$case" "${small[@]}" >/dev/null 2>&1 &
+pid=$!
+sleep 3
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+[ ! -e "$case/stages/packBed" ] || fail "a killed packBed left stages/packBed"
+expect 0 "^End" -- "${gg[@]}" -overwrite
+if ls -d "$case"/stages/.packBed.partial-* >/dev/null 2>&1; then
+  "$bin/packBed" -case "$case" "${small[@]}" -set rain.maxTime=0.001 -set compaction.control=none \
+     -set relax.maxTime=0.0001 >/dev/null 2>&1
+  ! ls -d "$case"/stages/.packBed.partial-"$pid" >/dev/null 2>&1 || fail "the killed run's partial folder was not cleared"
+fi
+
+[ "$failures" = 0 ] && echo "all tool behaviour checks passed"
+exit "$failures"

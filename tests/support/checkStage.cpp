@@ -1,0 +1,39 @@
+// checkStage STAGE_DIR [--min-spheres N]: reads a stage's state files with the VTK readers, loads them
+// into the engine (which checks that the tables agree) and checks that every number is finite.
+// Prints "spheres N bonds M clumps C walls W" and exits 0, or explains the problem and exits 1.
+#include "bdem/base/Error.h"
+#include "bdem/caseio/StateFile.h"
+#include "bdem/core/Simulation.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        std::cerr << "usage: checkStage STAGE_DIR [--min-spheres N]\n";
+        return 1;
+    }
+    const std::size_t minSpheres = argc >= 4 && std::string(argv[2]) == "--min-spheres" ? std::stoul(argv[3]) : 0;
+    try {
+        const bdem::core::State state = bdem::caseio::readState(argv[1]);
+        bdem::core::Simulation sim;
+        sim.loadState(state);
+        for (std::size_t k = 0; k < state.radius.size(); ++k)
+            if (!state.position[k].allFinite() || !state.velocity[k].allFinite() || !std::isfinite(state.radius[k])) {
+                std::cerr << argv[1] << ": sphere " << k << " has a non-finite value\n";
+                return 1;
+            }
+        if (state.radius.size() < minSpheres) {
+            std::cerr << argv[1] << ": " << state.radius.size() << " spheres, expected at least " << minSpheres << "\n";
+            return 1;
+        }
+        std::cout << "spheres " << state.radius.size() << " bonds " << state.bonds.size() << " clumps "
+                  << state.clumpMass.size() << " walls " << state.walls.size() << "\n";
+        return 0;
+    } catch (const std::exception& e) {
+        std::cerr << argv[1] << ": " << e.what() << "\n";
+        return 1;
+    }
+}
