@@ -25,7 +25,7 @@ for tool in generateGradation packBed; do
   # -help, -version and -printDict work without a case
   expect 0 "Usage: $tool" -- "$bin/$tool" -help
   expect 0 "$tool 0." -- "$bin/$tool" -version
-  expect 0 "run.seed = 1" -- "$bin/$tool" -printDict
+  expect 0 "^seed = 1" -- "$bin/$tool" -printDict
   expect 0 "section.topWidth\|topWidth = 3.6" -- "$bin/$tool" -printDict constant/bedSection
   expect 1 "is not a dictionary" -- "$bin/$tool" -printDict system/nothing
   expect 1 "unrecognised option\|unknown option\|unrecognized" -- "$bin/$tool" -case "$case" -bogus

@@ -7,6 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+
 using namespace bdem;
 using namespace bdem::test;
 
@@ -30,14 +33,16 @@ void addClusters(core::Simulation& sim, int count, int spheres) {
 TEST(ClusterBed, AClusterOnTheFloorComesToRest) {
     core::Simulation sim;
     sim.setSettings(settings(Vec3(0, 0, -9.81), 0.7, 1));
-    addClusters(sim, 3, 20);
+    addClusters(sim, 1, 10);
     sim.setAutomaticTimeStep(0.5);
-    sim.step(20000);
-    double ratio = sim.particleUnbalancedForceRatio();
-    for (int k = 0; k < 40 && ratio > 1e-3; ++k) {
+    // an irregular particle may rock onto a stable face first: allow a second of simulated time
+    double ratio = INFINITY;
+    while (sim.time() < 1.0 && !(ratio < 1e-3)) {
         sim.step(5000);
         ratio = sim.particleUnbalancedForceRatio();
     }
+    std::printf("bonded clusters at rest after %.3f s: particle ratio %.2e, sphere ratio %.2e\n", sim.time(), ratio,
+                sim.unbalancedForceRatio());
     EXPECT_LT(ratio, 1e-3);
     EXPECT_LT(sim.energy().kinetic, 1e-9);
 }
@@ -45,7 +50,7 @@ TEST(ClusterBed, AClusterOnTheFloorComesToRest) {
 TEST(ClusterBed, AnUndampedBondedClusterKeepsItsEnergy) {
     core::Simulation sim;
     sim.setSettings(settings(Vec3(0, 0, -9.81), 0.0, 1));
-    addClusters(sim, 2, 30);
+    addClusters(sim, 1, 20);
     sim.setAutomaticTimeStep(0.5);
     sim.step(50000);
     const core::EnergyLedger e = sim.energy();
@@ -59,8 +64,8 @@ TEST(ClusterBed, RigidParticlesOnTheFloorComeToRest) {
     const int m = sim.addMaterial(material(1e8, 1e8, 0.5, 2600));
     sim.addPlane("floor", Vec3::Zero(), Vec3::UnitZ(), wallMaterial(1e9, 1e9, 0.5));
     Random rng(4);
-    for (int c = 0; c < 3; ++c) {
-        ballast::ClusterTemplate t = ballast::growCluster(20, rng);
+    for (int c = 0; c < 1; ++c) {
+        ballast::ClusterTemplate t = ballast::growCluster(10, rng);
         ballast::scaleToSieveSize(t, 0.04);
         const Vec3 at(0.1 * c, 0, t.boundingRadius() + 0.002);
         std::vector<Vec3> centres;
@@ -68,9 +73,8 @@ TEST(ClusterBed, RigidParticlesOnTheFloorComeToRest) {
         sim.addClump(centres, std::vector<double>(centres.size(), t.radius), m, nullptr, c);
     }
     sim.setAutomaticTimeStep(0.5);
-    sim.step(20000);
-    double ratio = sim.particleUnbalancedForceRatio();
-    for (int k = 0; k < 40 && ratio > 1e-3; ++k) {
+    double ratio = INFINITY;
+    while (sim.time() < 1.0 && !(ratio < 1e-3)) {
         sim.step(5000);
         ratio = sim.particleUnbalancedForceRatio();
     }

@@ -287,7 +287,6 @@ void writeState(const fs::path& folder, const core::State& s, const StateExtras&
         f.one("settingNeighbourSkin", g.neighbourSkin);
         f.oneInt("settingStiffnessConvention", static_cast<int>(g.stiffnessConvention));
         f.oneInt("settingTrackEnergy", g.trackEnergy);
-        f.oneInt("settingThreads", g.threads);
         f.one("settingMaxOverlapRatio", g.maxOverlapRatio);
         f.one("settingMaxEnergyResidualRatio", g.maxEnergyResidualRatio);
         f.vec("settingDomain", {g.domainMin, g.domainMax});
@@ -586,7 +585,7 @@ core::State readState(const fs::path& folder, StateExtras* extras) {
         g.neighbourSkin = f.one("settingNeighbourSkin");
         g.stiffnessConvention = static_cast<core::StiffnessConvention>(f.oneInt("settingStiffnessConvention"));
         g.trackEnergy = f.oneInt("settingTrackEnergy") != 0;
-        g.threads = static_cast<int>(f.oneInt("settingThreads"));
+        g.threads = 1; // not part of the state: results do not depend on it; the reading tool sets it
         g.maxOverlapRatio = f.one("settingMaxOverlapRatio");
         g.maxEnergyResidualRatio = f.one("settingMaxEnergyResidualRatio");
         const auto domain = f.vec("settingDomain");

@@ -26,11 +26,11 @@ TEST(BedSection, DefaultDimensionsGiveTheCodeSection) {
     const auto [floor, surface] = s.full().verticalExtent(1.8);
     EXPECT_NEAR(floor, 0.0, 1e-12);
     EXPECT_NEAR(surface, zc, 1e-12); // the slope passes through the top width at the crib level
-    // full area = base + crib band + heaps
+    // full area = the trapezoid up to the crib level + two heaps (trapezoids 0.15 high between the
+    // sleeper end and the slope)
     const double heapOuter = 1.8 - 1.75 * 0.15;
-    const double crib = 0.185 * 2 * 1.8;
-    const double heap = 2 * 0.15 * (heapOuter - 1.3 + 0.5 * 1.75 * 0.15);
-    EXPECT_NEAR(s.full().area(), 0.5 * zc * (2 * bottom + 3.6) - (0.5 * 0.185 * (2 * top + 3.6) - crib) + heap, 1e-9);
+    const double heaps = 2 * 0.15 * 0.5 * ((1.8 - 1.3) + (heapOuter - 1.3));
+    EXPECT_NEAR(s.full().area(), 0.5 * zc * (2 * bottom + 3.6) + heaps, 1e-9);
 }
 
 TEST(BedSection, ImpossibleDimensionsAreRefused) {
