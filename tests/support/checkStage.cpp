@@ -29,6 +29,11 @@ int main(int argc, char** argv) {
             std::cerr << argv[1] << ": " << state.radius.size() << " spheres, expected at least " << minSpheres << "\n";
             return 1;
         }
+        const unsigned blocks = bdem::caseio::stateIndexBlocks(argv[1]);
+        if (blocks != 6) {
+            std::cerr << argv[1] << ": state.vtm opens " << blocks << " blocks, expected 6\n";
+            return 1;
+        }
         std::cout << "spheres " << state.radius.size() << " bonds " << state.bonds.size() << " clumps "
                   << state.clumpMass.size() << " walls " << state.walls.size() << "\n";
         return 0;

@@ -20,6 +20,8 @@
 #include <vtkTypeInt64Array.h>
 #include <vtkTypeUInt64Array.h>
 #include <vtkUnsignedCharArray.h>
+#include <vtkMultiBlockDataSet.h>
+#include <vtkXMLMultiBlockDataReader.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
@@ -356,7 +358,15 @@ void writeState(const fs::path& folder, const core::State& s, const StateExtras&
             state.push_back(static_cast<std::uint8_t>(b.state));
         }
         data->SetLines(lines);
+        // the force an intact bond carries is its pair's contact force (zero for broken bonds)
+        std::vector<Vec3> force(s.bonds.size(), Vec3::Zero());
+        for (std::size_t p = 0; p < s.pairBond.size(); ++p)
+            if (s.pairBond[p] >= 0 && static_cast<std::size_t>(s.pairBond[p]) < force.size()) force[s.pairBond[p]] = s.pairForce[p];
+        std::vector<double> magnitude;
+        for (const Vec3& f : force) magnitude.push_back(f.norm());
         Out c{data->GetCellData()};
+        c.vec("force", force);
+        c.real("forceMagnitude", magnitude);
         c.real("normalStrength", normal);
         c.real("shearStrength", shear);
         c.u8("state", state);
@@ -735,6 +745,19 @@ core::State readState(const fs::path& folder, StateExtras* extras) {
         }
     }
     return s;
+}
+
+unsigned stateIndexBlocks(const fs::path& folder) {
+    const fs::path index = folder / "state.vtm";
+    if (!fs::is_regular_file(index)) throw InputError("state index '" + index.string() + "' is missing");
+    vtkNew<vtkXMLMultiBlockDataReader> reader;
+    reader->SetFileName(index.string().c_str());
+    reader->Update();
+    auto* blocks = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput());
+    if (!blocks) throw InputError("state index '" + index.string() + "' could not be read");
+    unsigned withData = 0;
+    for (unsigned b = 0; b < blocks->GetNumberOfBlocks(); ++b) withData += blocks->GetBlock(b) != nullptr;
+    return withData;
 }
 
 // ---- other VTK outputs ---------------------------------------------------------------------------------

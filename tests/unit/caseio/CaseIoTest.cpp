@@ -69,7 +69,7 @@ TEST(StateFile, WriteThenReadGivesTheSameTables) {
     EXPECT_EQ(a.steps, b.steps);
     EXPECT_EQ(back.numbers.at("clusterSize"), extras.numbers.at("clusterSize"));
     EXPECT_EQ(back.rng, extras.rng);
-    EXPECT_TRUE(fs::exists(dir.root / "s" / "state.vtm"));
+    EXPECT_EQ(caseio::stateIndexBlocks(dir.root / "s"), 6u) << "state.vtm must open all six files";
 }
 
 TEST(StateFile, ContinuingFromTheFileIsBitIdentical) {

@@ -31,6 +31,10 @@ void writeState(const std::filesystem::path& folder, const core::State& state, c
 /// Throws InputError naming the file when it is missing, unreadable or inconsistent.
 core::State readState(const std::filesystem::path& folder, StateExtras* extras = nullptr);
 
+/// Open the stage's state.vtm index as ParaView does (vtkXMLMultiBlockDataReader) and return how many
+/// of its blocks hold data; throws InputError when the index cannot be read.
+unsigned stateIndexBlocks(const std::filesystem::path& folder);
+
 /// Spheres as points with a radius and named point arrays (for outputs that are not a full state, such
 /// as cluster templates). Scalars are one value per point, vectors three.
 struct PointSet {
