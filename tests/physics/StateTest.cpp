@@ -127,3 +127,23 @@ TEST(State, InconsistentTablesAreRefused) {
     badIndex.pairJ[0] = static_cast<std::int32_t>(badIndex.radius.size() + 5);
     EXPECT_THROW(other.loadState(badIndex), InputError);
 }
+
+TEST(State, ALedgerRestartedFromAStateStartsFromZeroExchange) {
+    // work done by a servo plate before the restart must not count in the new balance
+    core::Simulation sim;
+    buildEveryFeatureScene(sim, 1);
+    sim.setAutomaticTimeStep(0.5);
+    sim.setWallServo(5, Vec3(0, 0, -1), 0.5, 1e-3, 0.05);
+    sim.step(3000);
+    core::State state = sim.saveState();
+    ASSERT_NE(state.boundaryWork, 0.0);
+    state.energyStarted = false;
+    state.prepared = false;
+    core::Simulation again;
+    again.loadState(state);
+    again.setAutomaticTimeStep(0.5);
+    again.step(1);
+    const core::EnergyLedger e = again.energy();
+    EXPECT_LT(std::abs(e.boundaryWork), 1e-3 * std::abs(state.boundaryWork));
+    EXPECT_LT(std::abs(e.residual()), 1e-4 * std::abs(e.mechanical()));
+}

@@ -376,6 +376,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     // ---- bonded clusters at the real density and gravity: the same forces, so a short check ----------------
     state = clumpsToClusters(bed.saveState(), templates, keptTemplate, materials.ballast.density, materials.bond);
     state.settings.gravity = Vec3(0, 0, -9.81);
+    state.settings.trackEnergy = true; // the energy guard watches the bonded bed from here on
     core::Simulation clusters;
     clusters.loadState(state);
     clusters.setAutomaticTimeStep(settings.timeStepSafety);

@@ -355,7 +355,13 @@ void Simulation::ensureReady() {
     buildNeighbours();
     ready_ = true;
     if (!energyStarted_) {
+        // the ledger starts here: nothing has been exchanged yet, whatever a restored state carried
         energyStarted_ = true;
+        boundaryWork_ = 0;
+        energyScale_ = 0;
+        std::fill(energyAcc_.begin(), energyAcc_.end(), EnergyAccumulator{});
+        std::fill(clumpDampingAcc_.begin(), clumpDampingAcc_.end(), 0.0);
+        std::fill(clumpWorkAcc_.begin(), clumpWorkAcc_.end(), 0.0);
         initialEnergy_ = 0;
         initialEnergy_ = energy().mechanical();
     }
