@@ -57,6 +57,8 @@ printf '[ballast]\nnormalStiffness = -1e8\n' > "$case/constant/materials"
 expect 1 "constant/materials: 'ballast.normalStiffness' = -1e8" -- "${gg[@]}"
 : > "$case/constant/materials"
 expect 1 "unknown key 'clusters.maxSphere'" -- "${gg[@]}" -set clusters.maxSphere=3
+# the suggestion comes from whichever of the tool's dictionaries holds the nearest key
+expect 1 "nearest in its dictionaries: 'section.topWidth'" -- "$bin/packBed" -case "$case" -set section.topWdith=1
 printf 'sieve size [mm],passing [%%]\n22.4,50\n31.5,40\n63,100\n' > "$case/constant/bad.csv"
 expect 1 "cannot decrease" -- "${gg[@]}" -set curve.file=constant/bad.csv
 

@@ -164,9 +164,14 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
             const auto [name, value] = config::splitOverride(text, "-set");
             bool known = false;
             std::string nearest;
+            std::size_t nearestDistance = SIZE_MAX;
             for (const config::Schema* s : schemas) {
                 known = known || s->find(name);
-                if (nearest.empty()) nearest = s->nearest(name);
+                const std::string candidate = s->nearest(name);
+                if (!candidate.empty() && config::editDistance(name, candidate) < nearestDistance) {
+                    nearest = candidate;
+                    nearestDistance = config::editDistance(name, candidate);
+                }
             }
             if (!known) {
                 throw InputError("-set: unknown key '" + name + "' for " + spec.name +

@@ -107,6 +107,9 @@ private:
 /// Split "section.key=value" into name and value; throws InputError naming `where` when malformed.
 std::pair<std::string, std::string> splitOverride(const std::string& text, const std::string& where);
 
+/// Case-insensitive edit distance between two key names (for "did you mean").
+std::size_t editDistance(const std::string& a, const std::string& b);
+
 /// FNV-1a 64-bit hash of bytes, as 16 hex digits.
 std::string hashBytes(const std::string& bytes);
 
