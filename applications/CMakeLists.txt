@@ -1,7 +1,9 @@
-add_library(bdem_apps_common STATIC common/CaseDictionaries.cpp)
+add_library(bdem_apps_common STATIC common/CaseDictionaries.cpp common/StageReports.cpp)
 target_include_directories(bdem_apps_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(bdem_apps_common PUBLIC bdem::config bdem::ballast bdem::geometry)
+target_link_libraries(bdem_apps_common PUBLIC bdem::config bdem::ballast bdem::geometry bdem::caseio)
 bdem_set_warnings(bdem_apps_common)
 
 add_subdirectory(generateGradation)
 add_subdirectory(packBed)
+add_subdirectory(placeSleeper)
+add_subdirectory(voidSleeper)

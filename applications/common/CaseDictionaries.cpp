@@ -76,4 +76,36 @@ geometry::BedSectionSize readBedSection(const Dictionary& d) {
     return s;
 }
 
+void addRelaxationKeys(Schema& s) {
+    s.real("run.timeStepSafety", 0.5, openRange(0, 1), "time step as a fraction of the critical one [-]")
+        .integer("run.checkInterval", 200, closed(1, 1e7), "steps between convergence checks [-]")
+        .real("run.kineticDecay", 0.01, openRange(0, 1),
+              "a phase ends only when its kinetic energy has fallen below this fraction of its peak [-]")
+        .choice("relax.particles", "rigid", {"rigid", "bonded"},
+                "rigid: the ballast relaxes as rigid particles (a step several times longer), then its bonds "
+                "settle; bonded: as bonded clusters throughout")
+        .real("relax.densityScaling", 1.0, closed(1, 100),
+              "quasi-static density scaling: the lightest bodies get heavier (gravity still on their real mass, "
+              "so the equilibrium is the real one) until the step can be this many times longer; 1: off [-]")
+        .real("relax.damping", 0.7, halfOpen(0, 1), "local damping while relaxing [-]")
+        .real("relax.ratio", 0.01, positive(), "equilibrium: mean unbalanced force / mean contact force below this [-]")
+        .real("relax.maxTime", 2.0, positive(), "longest simulated relaxation; not reaching the ratio is an error [s]")
+        .real("report.supportBin", 0.1, positive(), "bin width along the sleeper for the base support [m]");
+}
+
+ballast::RelaxSettings readRelaxation(const Dictionary& d, int threads, double progressInterval) {
+    ballast::RelaxSettings r;
+    r.rigid = d.text("relax.particles") == "rigid";
+    r.timeStepSafety = d.real("run.timeStepSafety");
+    r.checkInterval = static_cast<int>(d.integer("run.checkInterval"));
+    r.kineticDecay = d.real("run.kineticDecay");
+    r.stepFactor = d.real("relax.densityScaling");
+    r.damping = d.real("relax.damping");
+    r.ratio = d.real("relax.ratio");
+    r.maxTime = d.real("relax.maxTime");
+    r.threads = threads;
+    r.progressInterval = progressInterval;
+    return r;
+}
+
 } // namespace bdem::apps

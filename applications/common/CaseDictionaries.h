@@ -2,6 +2,7 @@
 // Dictionaries that several tools read: constant/materials and constant/bedSection.
 
 #include "bdem/ballast/Materials.h"
+#include "bdem/ballast/SleeperPlacement.h"
 #include "bdem/config/Dictionary.h"
 #include "bdem/geometry/BedSection.h"
 
@@ -12,5 +13,9 @@ const config::Schema& bedSectionSchema();
 
 ballast::MaterialSet readMaterials(const config::Dictionary& dict);
 geometry::BedSectionSize readBedSection(const config::Dictionary& dict);
+
+/// The relaxation keys of the sleeper tools (run.*, relax.* but relax.sleeper, report.supportBin).
+void addRelaxationKeys(config::Schema& schema);
+ballast::RelaxSettings readRelaxation(const config::Dictionary& dict, int threads, double progressInterval);
 
 } // namespace bdem::apps

@@ -1,6 +1,7 @@
 // packBed: rain the particles of the gradation stage into the bed box, compact them with a plate, trim
 // to the code cross-section and relax to equilibrium. Reports porosity, coordination and the profile.
 #include "CaseDictionaries.h"
+#include "StageReports.h"
 
 #include "bdem/ballast/BedMeasures.h"
 #include "bdem/ballast/BedPacking.h"
@@ -92,20 +93,7 @@ void writeReport(tool::Context& ctx, const ballast::PackingResult& result, const
                     m.corePorosity, m.coordination, m.sphereCoordination, m.meanSieveSize,
                     static_cast<double>(result.trimmed), static_cast<double>(result.bondsBrokenWhileRelaxing)});
     summary.write(out / "summary.csv");
-    caseio::CsvTable phases({{"phase", "-"}, {"steps", "-"}, {"simulated time", "s"}, {"wall time", "s"},
-                             {"final ratio", "-"}, {"converged", "-"}});
-    Log& log = Log::instance();
-    log.line("\nphase      steps   simulated [s]   wall [s]   ratio");
-    for (std::size_t k = 0; k < result.phases.size(); ++k) {
-        const auto& p = result.phases[k];
-        phases.addRow({static_cast<double>(k), static_cast<double>(p.steps), p.simulatedTime, p.wallTime, p.finalRatio,
-                       p.converged ? 1.0 : 0.0});
-        char line[128];
-        std::snprintf(line, sizeof line, "%-8s %8lld %15.4g %10.1f %9.3g", p.name.c_str(), static_cast<long long>(p.steps),
-                      p.simulatedTime, p.wallTime, p.finalRatio);
-        log.line(line);
-    }
-    phases.write(out / "phases.csv");
+    apps::writePhases(out, result.phases);
     caseio::CsvTable profileTable({{"x", "m"}, {"surface", "m"}, {"target", "m"}, {"difference", "m"}});
     caseio::PlotSpec plot{"Bed surface against the target section", "x [m]", "z [m]", false, {}};
     caseio::PlotSeries surface("bed surface (highest sphere top)"), target("target section", "lines");
@@ -129,7 +117,7 @@ void writeReport(tool::Context& ctx, const ballast::PackingResult& result, const
                   "coordination %.2f particles per particle, %.2f spheres of other particles per sphere",
                   m.clusters, m.spheres, m.solidVolume, m.sectionPorosity, m.corePorosity, m.coreSamples,
                   m.coordination, m.sphereCoordination);
-    log.line(text);
+    Log::instance().line(text);
 }
 
 void pack(tool::Context& ctx) {

@@ -1,5 +1,5 @@
 find_package(CGAL 5 REQUIRED)
-add_library(bdem_geometry src/Polygon.cpp src/BedSection.cpp)
+add_library(bdem_geometry src/Polygon.cpp src/BedSection.cpp src/Solid.cpp)
 add_library(bdem::geometry ALIAS bdem_geometry)
 target_include_directories(bdem_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bdem_geometry PUBLIC bdem::base Eigen3::Eigen PRIVATE CGAL::CGAL)

@@ -5,3 +5,13 @@ set_target_properties(checkStage PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_B
 
 add_test(NAME apps.toolBehaviour COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/toolBehaviour.sh ${PROJECT_BINARY_DIR}/bin)
 set_tests_properties(apps.toolBehaviour PROPERTIES LABELS apps TIMEOUT 300)
+
+add_executable(checkSleeper ${PROJECT_SOURCE_DIR}/tests/support/checkSleeper.cpp)
+target_link_libraries(checkSleeper PRIVATE bdem::caseio bdem::ballast)
+bdem_set_warnings(checkSleeper)
+set_target_properties(checkSleeper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_test(NAME apps.sleeperInput COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sleeperInput.sh ${PROJECT_BINARY_DIR}/bin
+                                        ${PROJECT_BINARY_DIR}/tutorialRuns)
+set_tests_properties(apps.sleeperInput PROPERTIES LABELS apps TIMEOUT 300 FIXTURES_REQUIRED tutorialBed
+                                                  RESOURCE_LOCK tutorialRuns)

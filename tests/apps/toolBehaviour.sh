@@ -2,26 +2,17 @@
 # What every tool must do with bad input, missing stages, overwrites, kills, -help and -printDict.
 # Usage: toolBehaviour.sh BIN_DIR  (runs in a temporary case; exits non-zero on the first failed check)
 set -uo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
 bin="$1"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-expect() { # expect CODE PATTERN -- command...: exit code and a pattern in stderr+stdout
-  local code="$1" pattern="$2"
-  shift 3
-  local out
-  out=$("$@" 2>&1)
-  local got=$?
-  [ "$got" = "$code" ] || fail "'$*' exited $got, expected $code; output: $(echo "$out" | tail -5)"
-  echo "$out" | grep -q -- "$pattern" || fail "'$*' output lacks '$pattern': $(echo "$out" | tail -5)"
-}
+. "$here/../support/expect.sh"
 
 small=(-set section.topWidth=0.3 -set section.thickness=0.1 -set section.cribHeight=0.05
        -set section.shoulderHeap=0.03 -set section.shoulderStart=0.05 -set section.modelLength=0.12)
 case="$work/case"
 mkdir -p "$case/system" "$case/constant"
-for tool in generateGradation packBed; do
+for tool in generateGradation packBed placeSleeper voidSleeper; do
   # -help, -version and -printDict work without a case
   expect 0 "Usage: $tool" -- "$bin/$tool" -help
   expect 0 "$tool 0." -- "$bin/$tool" -version

@@ -1,5 +1,14 @@
-foreach(case normal)
+# The support cases share one packed bed and placed sleeper: tutorial.normal makes them (a fixture) and
+# the hanging cases branch from it, in one work folder under the build tree.
+set(BDEM_TUTORIAL_WORK ${PROJECT_BINARY_DIR}/tutorialRuns)
+foreach(case normal endsHanging middleHanging endsAndMiddleHanging)
   add_test(NAME tutorial.${case}
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/runTutorial.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/bin ${case})
-  set_tests_properties(tutorial.${case} PROPERTIES LABELS tutorial TIMEOUT 900)
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/runTutorial.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/bin
+                   ${BDEM_TUTORIAL_WORK} ${case})
+  set_tests_properties(tutorial.${case} PROPERTIES LABELS tutorial TIMEOUT 1200 RESOURCE_LOCK tutorialRuns)
+  if(case STREQUAL normal)
+    set_tests_properties(tutorial.${case} PROPERTIES FIXTURES_SETUP tutorialBed)
+  else()
+    set_tests_properties(tutorial.${case} PROPERTIES FIXTURES_REQUIRED tutorialBed)
+  endif()
 endforeach()

@@ -1,18 +1,35 @@
 #!/usr/bin/env bash
-# runTutorial.sh SOURCE_DIR BIN_DIR CASE: run tutorials/CASE/Allrun -test on a copy of the case and check
-# what it wrote: every stage opens with the VTK readers and loads into the engine, CSV tables are
-# finite, the packed bed follows the section within one mean particle size and reached equilibrium.
+# runTutorial.sh SOURCE_DIR BIN_DIR WORK_DIR CASE: run tutorials/CASE/Allrun -test and check what it
+# wrote: every stage opens with the VTK readers and loads into the engine, CSV tables are finite, the
+# packed bed follows the section within one mean particle size and reached equilibrium, the sleeper
+# clump has the solid's mass and inertia and no ballast overlaps it, and the voids are empty with no
+# base contact over them. The tutorials run in WORK_DIR/tutorials: `normal` copies them there afresh;
+# the hanging cases then branch from its placeSleeper stage, as they do in the source tree.
 set -uo pipefail
-src="$1" bin="$2" name="$3"
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cp -r "$src/tutorials/$name" "$work/$name"
-cd "$work/$name" || exit 1
-rm -rf stages postProcessing log.*
+src="$1" bin="$2" work="$3" name="$4"
+if [ "$name" = normal ]; then
+  rm -rf "$work"
+  mkdir -p "$work"
+  cp -r "$src/tutorials" "$work/tutorials"
+  # only what is under version control runs: the outputs of earlier runs in the source tree go
+  for c in "$work"/tutorials/*/; do
+    if [ -x "$c/Allclean" ]; then BDEM_DIR="$src" "$c/Allclean" || { echo "FAIL: $c/Allclean"; exit 1; }; fi
+  done
+elif [ ! -d "$work/tutorials/normal/stages/placeSleeper" ]; then
+  echo "FAIL: $work/tutorials/normal has no placeSleeper stage (the tutorial.normal test runs first)"
+  exit 1
+fi
+cd "$work/tutorials/$name" || exit 1
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
 BDEM_DIR="$src" BDEM_BIN="$bin" ./Allrun -test || { echo "FAIL: Allrun -test exited $?"; exit 1; }
+expected=(voidSleeper)
+[ "$name" = normal ] && expected=(generateGradation packBed placeSleeper voidSleeper)
+for tool in "${expected[@]}"; do
+  [ -f "stages/$tool/stageInfo" ] || fail "stages/$tool was not written"
+  [ -f "log.$tool" ] || fail "log.$tool missing"
+done
 for log in log.*; do tail -1 "$log" | grep -qx End || fail "$log does not end with End"; done
 for stage in stages/*/; do
   "$bin/checkStage" "$stage" --min-spheres 1 || fail "stage $stage does not read back"
@@ -25,8 +42,9 @@ for csv in $(find postProcessing -name '*.csv'); do
   fi
 done
 if command -v gnuplot >/dev/null; then
-  for png in postProcessing/generateGradation/gradation.png postProcessing/packBed/profile.png; do
-    [ -s "$png" ] || fail "$png missing"
+  for png in generateGradation/gradation.png packBed/profile.png placeSleeper/baseSupport.png voidSleeper/baseSupport.png; do
+    [ -d "postProcessing/${png%%/*}" ] || continue
+    [ -s "postProcessing/$png" ] || fail "postProcessing/$png missing"
   done
 fi
 if [ -f postProcessing/packBed/summary.csv ]; then
@@ -35,6 +53,14 @@ if [ -f postProcessing/packBed/summary.csv ]; then
   awk -F, -v d="$size" 'NR>1 && $2!="nan" { diff=$4; if (diff<0) diff=-diff; if (diff>d) bad++ }
        END { exit bad>0 }' postProcessing/packBed/profile.csv || fail "bed surface further than $size m from the section"
   awk -F, 'END { exit !($6 == 1) }' postProcessing/packBed/phases.csv || fail "the relaxation did not reach the ratio criterion"
+fi
+density=$(awk -F= '/^\[/ {section=$0} section=="[sleeper]" && $1 ~ /^ *density *$/ {gsub(/ /, "", $2); print $2}' constant/materials)
+if [ -f stages/placeSleeper/stageInfo ] && ! grep -q '^branchedFrom' stages/placeSleeper/stageInfo; then
+  "$bin/checkSleeper" placed stages/placeSleeper "${density:-2800}" || fail "the placed sleeper"
+fi
+if [ -d stages/voidSleeper ]; then
+  "$bin/checkSleeper" voided stages/voidSleeper || fail "the voids under the sleeper"
+  [ -s stages/voidSleeper/sleeper.vtp ] || fail "stages/voidSleeper/sleeper.vtp missing"
 fi
 [ "$failures" = 0 ] && echo "tutorial $name: all checks passed"
 exit "$failures"

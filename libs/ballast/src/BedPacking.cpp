@@ -1,5 +1,7 @@
 #include "bdem/ballast/BedPacking.h"
 
+#include "PackingSteps.h"
+
 #include "bdem/base/Error.h"
 #include "bdem/base/Log.h"
 #include "bdem/base/Progress.h"
@@ -19,60 +21,8 @@ using core::Quat;
 
 namespace {
 
-/// A uniformly distributed random rotation (normalised 4-d Gaussian).
-Quat randomRotation(Random& rng) {
-    Quat q(rng.normal(), rng.normal(), rng.normal(), rng.normal());
-    return q.normalized();
-}
+PhaseControl phaseControl(const PackingSettings& s) { return {s.checkInterval, s.kineticDecay, s.progressInterval}; }
 
-/// Exact mass properties of non-overlapping equal spheres.
-core::MassProperties clusterMassProperties(const std::vector<Vec3>& centres, double radius, double density) {
-    core::MassProperties total;
-    for (const Vec3& c : centres) total.centroid += c;
-    total.centroid /= static_cast<double>(centres.size());
-    for (const Vec3& c : centres) {
-        const core::MassProperties one = core::solidSphere(c, radius, density);
-        const Vec3 d = c - total.centroid;
-        total.mass += one.mass;
-        total.volume += one.volume;
-        total.inertia += one.inertia + one.mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
-    }
-    return total;
-}
-
-/// Sphere centres hashed into cubic cells, for overlap tests while placing.
-class SphereHash {
-public:
-    explicit SphereHash(double cell) : cell_(cell) {}
-    bool overlaps(const Vec3& x, double r) const {
-        const auto c = cellOf(x);
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx) {
-                    const auto it = cells_.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
-                    if (it == cells_.end()) continue;
-                    for (const auto& [y, ry] : it->second)
-                        if ((y - x).squaredNorm() < (r + ry) * (r + ry)) return true;
-                }
-        return false;
-    }
-    void insert(const Vec3& x, double r) {
-        const auto c = cellOf(x);
-        cells_[key(c[0], c[1], c[2])].emplace_back(x, r);
-    }
-
-private:
-    std::array<long, 3> cellOf(const Vec3& x) const {
-        return {static_cast<long>(std::floor(x.x() / cell_)), static_cast<long>(std::floor(x.y() / cell_)),
-                static_cast<long>(std::floor(x.z() / cell_))};
-    }
-    static std::uint64_t key(long x, long y, long z) {
-        return (static_cast<std::uint64_t>(x + (1 << 20)) << 42) ^ (static_cast<std::uint64_t>(y + (1 << 20)) << 21) ^
-               static_cast<std::uint64_t>(z + (1 << 20));
-    }
-    double cell_;
-    std::unordered_map<std::uint64_t, std::vector<std::pair<Vec3, double>>> cells_;
-};
 
 struct Placed {
     std::vector<Vec3> centres;
@@ -118,116 +68,6 @@ std::vector<Placed> placeWithoutOverlaps(const std::vector<ClusterTemplate>& tem
         }
     }
     return placed;
-}
-
-std::string phaseDetails(core::Simulation& sim, double ratio) {
-    char text[200];
-    std::snprintf(text, sizeof text, "t = %.4g s  Ek = %.3g J  ratio = %.3g  dt = %.3g s", sim.time(),
-                  sim.energy().kinetic, ratio, sim.timeStep());
-    return text;
-}
-
-/// Step until the ratio criterion holds (checked every checkInterval steps) or maxTime passes.
-/// `ready` must also hold for the phase to end (the ratio alone can be small while particles still fall
-/// or before the plate has arrived).
-PhaseReport runPhase(core::Simulation& sim, const std::string& name, double ratioTarget, double maxTime,
-                     const PackingSettings& settings, const std::function<void()>& everyCheck = {},
-                     const std::function<bool()>& ready = {}, bool waitForKineticDecay = true) {
-    PhaseReport report;
-    report.name = name;
-    Stopwatch clock;
-    const double start = sim.time();
-    const std::int64_t firstStep = sim.stepCount();
-    const double expectedSteps = maxTime / sim.timeStep();
-    Progress progress(name, expectedSteps, settings.progressInterval);
-    double ratio = INFINITY, peakKinetic = 0;
-    while (sim.time() - start < maxTime) {
-        sim.step(settings.checkInterval);
-        if (everyCheck) everyCheck();
-        ratio = sim.particleUnbalancedForceRatio();
-        // A bed that is still springing back can show a small ratio (its interior is squeezed evenly), so
-        // the motion must also have died down from its peak in this phase.
-        const double kinetic = sim.energy().kinetic;
-        peakKinetic = std::max(peakKinetic, kinetic);
-        progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio));
-        const bool calm = !waitForKineticDecay || kinetic <= settings.kineticDecay * peakKinetic;
-        if (ratio < ratioTarget && calm && (!ready || ready())) {
-            report.converged = true;
-            break;
-        }
-    }
-    progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio), true);
-    report.steps = sim.stepCount() - firstStep;
-    report.simulatedTime = sim.time() - start;
-    report.wallTime = clock.seconds();
-    report.finalRatio = ratio;
-    Log::instance().line(name + ": " + (report.converged ? "reached" : "did not reach") + " ratio " +
-                         formatNumber(ratioTarget) + " after " + std::to_string(report.steps) + " steps, " +
-                         formatNumber(report.simulatedTime) + " s simulated, " + formatDuration(report.wallTime));
-    return report;
-}
-
-double topOfBed(const core::Simulation& sim) {
-    double top = 0;
-    for (std::size_t s = 0; s < sim.sphereCount(); ++s) top = std::max(top, sim.positions()[s].z() + sim.radii()[s]);
-    return top;
-}
-
-/// Turn every clump into free member spheres joined by bonds at the template's tangent pairs; the
-/// material's density goes back to `density`.
-core::State clumpsToClusters(const core::State& in, const std::vector<ClusterTemplate>& templates,
-                             const std::vector<int>& clumpTemplate, double density, const core::BondStrength& strength) {
-    core::State s = in;
-    for (core::Material& m : s.materials) m.density = density;
-    for (std::size_t c = 0; c < in.clumpMass.size(); ++c) {
-        const ClusterTemplate& t = templates[clumpTemplate[c]];
-        const Mat3 rotation = in.clumpOrientation[c].toRotationMatrix();
-        for (int k = in.clumpBegin[c]; k < in.clumpEnd[c]; ++k) {
-            const double r = s.radius[k];
-            const double mass = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
-            const Vec3 arm = rotation * in.memberOffset[k];
-            s.velocity[k] = in.clumpVelocity[c] + in.clumpSpin[c].cross(arm);
-            s.spin[k] = in.clumpSpin[c];
-            s.mass[k] = mass;
-            s.inverseMass[k] = 1.0 / mass;
-            s.inverseInertia[k] = 1.0 / (0.4 * mass * r * r);
-            s.clump[k] = -1;
-            s.memberOffset[k] = Vec3::Zero();
-            s.dofs[k] = core::FreeDofs;
-        }
-        for (const auto& [a, b] : t.bonds) {
-            core::Bond bond;
-            bond.i = in.clumpBegin[c] + a;
-            bond.j = in.clumpBegin[c] + b;
-            bond.strength = strength;
-            s.bonds.push_back(bond);
-        }
-    }
-    for (auto* v : {&s.clumpPosition, &s.clumpVelocity, &s.clumpSpin, &s.clumpAngularMomentum, &s.clumpInertia,
-                    &s.clumpForce, &s.clumpTorque, &s.clumpExternalForce, &s.clumpExternalTorque,
-                    &s.clumpPreviousPosition, &s.clumpPreviousVelocity})
-        v->clear();
-    s.clumpOrientation.clear();
-    s.clumpPreviousOrientation.clear();
-    s.clumpMass.clear();
-    s.clumpDofs.clear();
-    s.clumpBegin.clear();
-    s.clumpEnd.clear();
-    s.clumpDampingAcc.clear();
-    s.clumpWorkAcc.clear();
-    // The neighbour list is rebuilt with the bonds in it; the ledger starts afresh from here.
-    s.prepared = false;
-    s.energyStarted = false;
-    s.rebaselineEnergy = false;
-    s.previousVelocity.clear();
-    s.previousSpin.clear();
-    s.accFriction.clear();
-    s.accDashpot.clear();
-    s.accBondBreak.clear();
-    s.accDamping.clear();
-    s.accBoundary.clear();
-    s.previousKeptAt = -1;
-    return s;
 }
 
 } // namespace
@@ -287,7 +127,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     // not before the top of the column could have landed (free fall slowed by the local damping)
     const double fallTime = std::sqrt(2.0 * columnTop / (9.81 * (1.0 - settings.rainDamping)));
     const double rainStart = sim.time();
-    result.phases.push_back(runPhase(sim, "rain", settings.rainRatio, std::max(settings.rainMaxTime, fallTime), settings,
+    result.phases.push_back(runPhase(sim, "rain", settings.rainRatio, std::max(settings.rainMaxTime, fallTime), phaseControl(settings),
                                      {}, [&] { return sim.time() - rainStart > fallTime; }));
 
     // ---- compaction with a temporary plate ------------------------------------------------------------------
@@ -315,7 +155,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
             arrived = [&sim, plate, &settings] { return sim.walls()[plate].velocity.z() == 0.0; };
         }
         result.phases.push_back(
-            runPhase(sim, "compact", settings.compactionRatio, settings.compactionMaxTime, settings, control, arrived));
+            runPhase(sim, "compact", settings.compactionRatio, settings.compactionMaxTime, phaseControl(settings), control, arrived));
         log.line("compaction: plate at " + formatNumber(sim.walls()[plate].point.z()) + " m, pressure on the bed " +
                  formatNumber(-sim.walls()[plate].force.z() / settings.densityScale / plateArea) +
                  " Pa at the real density");
@@ -363,7 +203,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     settleSettings.localDamping = settings.relaxDamping;
     bed.setSettings(settleSettings);
     bed.setAutomaticTimeStep(settings.timeStepSafety);
-    result.phases.push_back(runPhase(bed, "settle", settings.relaxRatio, settings.relaxMaxTime, settings));
+    result.phases.push_back(runPhase(bed, "settle", settings.relaxRatio, settings.relaxMaxTime, phaseControl(settings)));
 
     // ---- unload: weight back to the real one -------------------------------------------------------------------
     // Gravity / densityScale on densityScale times the mass gives the real weight, so the contacts unload
@@ -371,7 +211,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     core::Settings unload = bed.settings();
     unload.gravity = Vec3(0, 0, -9.81 / settings.densityScale);
     bed.setSettings(unload);
-    result.phases.push_back(runPhase(bed, "unload", settings.relaxRatio, settings.relaxMaxTime, settings));
+    result.phases.push_back(runPhase(bed, "unload", settings.relaxRatio, settings.relaxMaxTime, phaseControl(settings)));
 
     // ---- bonded clusters at the real density and gravity: the same forces, so a short check ----------------
     state = clumpsToClusters(bed.saveState(), templates, keptTemplate, materials.ballast.density, materials.bond);
@@ -382,7 +222,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     clusters.setAutomaticTimeStep(settings.timeStepSafety);
     const std::size_t brokenBefore = clusters.bondBreaks().size();
     // the clusters start from the clumps' equilibrium, so only the ratio is waited for
-    PhaseReport relax = runPhase(clusters, "relax", settings.relaxRatio, settings.relaxMaxTime, settings, {}, {}, false);
+    PhaseReport relax = runPhase(clusters, "relax", settings.relaxRatio, settings.relaxMaxTime, phaseControl(settings), {}, {}, false);
     result.phases.push_back(relax);
     result.bondsBrokenWhileRelaxing = clusters.bondBreaks().size() - brokenBefore;
     if (!relax.converged)

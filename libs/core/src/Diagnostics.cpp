@@ -22,6 +22,63 @@ double orderedSum(std::size_t n, F&& f) {
 
 double Simulation::criticalTimeStep() {
     ensureReady();
+    std::vector<double> sphereSum, clumpSum;
+    bodyEigenBounds(sphereSum, clumpSum);
+    // a body with every degree of freedom prescribed has no mode of its own to go unstable
+    double largest = 0;
+    for (std::size_t s = 0; s < sphereSum.size(); ++s)
+        if (clumpOf_[s] < 0 && dofs_[s] != FixAll) largest = std::max(largest, sphereSum[s]);
+    for (std::size_t c = 0; c < clumpSum.size(); ++c)
+        if (clumpDofs_[c] != FixAll) largest = std::max(largest, clumpSum[c]);
+    return largest > 0 ? 2.0 / std::sqrt(largest) : INFINITY;
+}
+
+double Simulation::scaleInertiaForStep(double factor) {
+    if (!(factor >= 1.0)) throw InputError("density scaling: the step factor must be at least 1, got " + formatNumber(factor));
+    ensureReady();
+    removeInertiaScaling();
+    std::vector<double> sphereSum, clumpSum;
+    bodyEigenBounds(sphereSum, clumpSum);
+    double largest = 0;
+    for (std::size_t s = 0; s < sphereSum.size(); ++s)
+        if (clumpOf_[s] < 0 && dofs_[s] != FixAll) largest = std::max(largest, sphereSum[s]);
+    for (std::size_t c = 0; c < clumpSum.size(); ++c)
+        if (clumpDofs_[c] != FixAll) largest = std::max(largest, clumpSum[c]);
+    if (!(largest > 0) || factor == 1.0) return 1.0;
+    const double target = largest / (factor * factor);
+    sphereScale_.assign(sphereSum.size(), 1.0);
+    clumpScale_.assign(clumpSum.size(), 1.0);
+    double most = 1.0;
+    for (std::size_t s = 0; s < sphereSum.size(); ++s) {
+        if (clumpOf_[s] >= 0 || dofs_[s] == FixAll || sphereSum[s] <= target) continue;
+        sphereScale_[s] = sphereSum[s] / target;
+        invMass_[s] /= sphereScale_[s];
+        invInertia_[s] /= sphereScale_[s];
+        most = std::max(most, sphereScale_[s]);
+    }
+    for (std::size_t c = 0; c < clumpSum.size(); ++c) {
+        if (clumpDofs_[c] == FixAll || clumpSum[c] <= target) continue;
+        clumpScale_[c] = clumpSum[c] / target;
+        clumpAngMom_[c] *= clumpScale_[c]; // the same spin
+        most = std::max(most, clumpScale_[c]);
+    }
+    if (autoSafety_ > 0) refreshTimeStep();
+    return most;
+}
+
+void Simulation::removeInertiaScaling() {
+    if (sphereScale_.empty()) return;
+    for (std::size_t s = 0; s < sphereScale_.size(); ++s) {
+        invMass_[s] *= sphereScale_[s];
+        invInertia_[s] *= sphereScale_[s];
+    }
+    for (std::size_t c = 0; c < clumpScale_.size(); ++c) clumpAngMom_[c] /= clumpScale_[c];
+    sphereScale_.clear();
+    clumpScale_.clear();
+    if (autoSafety_ > 0) refreshTimeStep();
+}
+
+void Simulation::bodyEigenBounds(std::vector<double>& sphereSum, std::vector<double>& clumpSum) const {
     // Bound on the largest eigenvalue of M^-1/2 K M^-1/2: for each contact c, lambda_c bounds the
     // contact's own block; by Cauchy-Schwarz the system's largest eigenvalue is at most the largest
     // over bodies of the sum of lambda_c over that body's contacts. For spheres the normal and the two
@@ -31,7 +88,8 @@ double Simulation::criticalTimeStep() {
     const std::size_t n = radius_.size();
     const std::size_t clumps = clumpMass_.size();
     const std::size_t materialCount = materials_.size();
-    std::vector<double> sphereSum(n, 0.0), clumpSum(clumps, 0.0);
+    sphereSum.assign(n, 0.0);
+    clumpSum.assign(clumps, 0.0);
 
     struct Side {
         double invMass = 0, rotational = 0; // rotational: arm^2 / I for the shear mode
@@ -49,8 +107,9 @@ double Simulation::criticalTimeStep() {
         }
         out.clump = true;
         const Vec3 r = contactPoint - clumpPos_[c];
-        const double invI = (clumpDofs_[c] & FixRotation) ? 0.0 : 1.0 / clumpInertia_[c].minCoeff();
-        out.invMass = (clumpDofs_[c] & FixTranslation) == FixTranslation ? 0.0 : 1.0 / clumpMass_[c];
+        const double scale = clumpScale(static_cast<std::size_t>(c));
+        const double invI = (clumpDofs_[c] & FixRotation) ? 0.0 : 1.0 / (scale * clumpInertia_[c].minCoeff());
+        out.invMass = (clumpDofs_[c] & FixTranslation) == FixTranslation ? 0.0 : 1.0 / (scale * clumpMass_[c]);
         out.rotational = (r.squaredNorm() + r.dot(nrm) * r.dot(nrm)) * invI;
         out.normalRotational = r.cross(nrm).squaredNorm() * invI;
         return out;
@@ -88,11 +147,6 @@ double Simulation::criticalTimeStep() {
             addTo(i, lambda(law, side(i, point, nrm, radius_[i]), Side{}));
         }
     }
-    double largest = 0;
-    for (std::size_t s = 0; s < n; ++s)
-        if (clumpOf_[s] < 0) largest = std::max(largest, sphereSum[s]);
-    for (std::size_t c = 0; c < clumps; ++c) largest = std::max(largest, clumpSum[c]);
-    return largest > 0 ? 2.0 / std::sqrt(largest) : INFINITY;
 }
 
 EnergyLedger Simulation::energy() const {
@@ -202,7 +256,11 @@ double Simulation::particleUnbalancedForceRatio() const {
         unbalanced += (clumpForce_[c] + clumpMass_[c] * g + clumpExtForce_[c]).norm();
         ++bodies;
     }
-    // mean force of contacts between particles (bonds and contacts inside one group excluded)
+    // mean force of contacts between particles (bonds and contacts inside one group excluded), and only
+    // where a free body takes part: the forces among held bodies say nothing about the moving ones
+    auto held = [&](std::size_t s) {
+        return clumpOf_[s] >= 0 ? clumpDofs_[clumpOf_[s]] == FixAll : dofs_[s] == FixAll;
+    };
     double total = 0;
     std::size_t count = 0;
     if (!pairStart_.empty())
@@ -210,16 +268,20 @@ double Simulation::particleUnbalancedForceRatio() const {
             for (int p = pairStart_[i]; p < pairStart_[i + 1]; ++p) {
                 const int j = pairJ_[p];
                 if (pairHist_[p].bond >= 0 || (group_[i] >= 0 && group_[i] == group_[j])) continue;
+                if (held(i) && held(static_cast<std::size_t>(j))) continue;
                 const double f = pairForce_[p].norm();
                 if (f <= 0) continue;
                 total += f;
                 ++count;
             }
-    for (const WallContact& contact : wallContacts_) {
-        const double f = contact.force.norm();
-        if (f <= 0) continue;
-        total += f;
-        ++count;
+    for (std::size_t s = 0; s + 1 < wallStart_.size(); ++s) {
+        if (held(s)) continue;
+        for (int k = wallStart_[s]; k < wallStart_[s + 1]; ++k) {
+            const double f = wallContacts_[k].force.norm();
+            if (f <= 0) continue;
+            total += f;
+            ++count;
+        }
     }
     if (bodies == 0) return 0.0;
     if (count == 0) return INFINITY;

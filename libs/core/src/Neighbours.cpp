@@ -104,7 +104,9 @@ void Simulation::buildNeighbours() {
                 }
             }
             // An intact bond keeps its pair in the list however far it has stretched.
-            for (std::int32_t j : bondPartners_[i]) row.push_back(j);
+            // (not inside one clump: a bond there is dormant until the clump is turned back into spheres)
+            for (std::int32_t j : bondPartners_[i])
+                if (ci < 0 || clumpOf_[j] != ci) row.push_back(j);
             std::sort(row.begin(), row.end());
             row.erase(std::unique(row.begin(), row.end()), row.end());
             rowCount[i] = static_cast<std::int32_t>(row.size());
@@ -139,6 +141,7 @@ void Simulation::buildNeighbours() {
         if (bonds_[b].state != BondState::Intact) continue;
         const auto first = newJ.begin() + newStart[bonds_[b].i], last = newJ.begin() + newStart[bonds_[b].i + 1];
         const auto it = std::lower_bound(first, last, bonds_[b].j);
+        if (it == last || *it != bonds_[b].j) continue; // dormant inside a clump
         newHist[static_cast<std::size_t>(it - newJ.begin())].bond = static_cast<std::int32_t>(b);
     }
     pairStart_ = std::move(newStart);

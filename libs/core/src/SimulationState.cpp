@@ -1,4 +1,5 @@
 // Saving and restoring the complete engine state, and removing spheres from a saved state.
+#include <stdexcept>
 #include "bdem/core/State.h"
 
 #include "bdem/base/Error.h"
@@ -22,6 +23,8 @@ void requireIndexIn(std::int64_t index, std::size_t count, const char* what) {
 } // namespace
 
 State Simulation::saveState() const {
+    if (inertiaScaled())
+        throw std::logic_error("saveState: the masses are density-scaled; call removeInertiaScaling() first");
     State s;
     s.settings = settings_;
     s.timeStep = dt_;
@@ -118,6 +121,8 @@ State Simulation::saveState() const {
 }
 
 void Simulation::loadState(const State& s) {
+    sphereScale_.clear();
+    clumpScale_.clear();
     const std::size_t n = s.radius.size(), nc = s.clumpMass.size();
     for (const auto* v : {&s.position, &s.velocity, &s.spin, &s.force, &s.torque, &s.positionAtBuild, &s.memberOffset})
         requireSize(*v, n, "spheres");

@@ -348,7 +348,8 @@ void Simulation::integrateClumps(bool keepPrevious) {
                 damping[k] = localDampingForce(f[k], v[k], alpha);
                 dampingTorque[k] = localDampingForce(t[k], w[k], alpha);
             }
-        Vec3 vNew = v + (dt / mass) * (f + damping);
+        const double scale = clumpScale(c); // density scaling: inertia only, the weight stays real
+        Vec3 vNew = v + (dt / (scale * mass)) * (f + damping);
         double prescribedWork = 0;
         for (int k = 0; k < 3; ++k)
             if (dofs & (1u << k)) {
@@ -366,7 +367,7 @@ void Simulation::integrateClumps(bool keepPrevious) {
             // Angular momentum in the space frame takes the torque impulse; the free-rotor drift is the
             // symmetric splitting of Dullweber, Leimkuhler & McLachlan (1997): exact |L|, bounded energy error.
             const Vec3 angMom = clumpAngMom_[c] + dt * (t + dampingTorque);
-            const Vec3 inertia = clumpInertia_[c];
+            const Vec3 inertia = scale * clumpInertia_[c];
             Mat3 rotation = q.toRotationMatrix();
             Vec3 pi = rotation.transpose() * angMom;
             const int order[5] = {0, 1, 2, 1, 0};

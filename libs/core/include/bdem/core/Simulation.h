@@ -149,6 +149,15 @@ public:
     /// rebuild is already a candidate. Without candidates, the step of one contact of the stiffest law
     /// on the lightest body is used.
     void setAutomaticTimeStep(double safety);
+    /// Density scaling for quasi-static phases: every free body whose own bound on its highest frequency
+    /// would keep the step below `factor` times the current critical step gets its mass and inertia
+    /// multiplied until it no longer does; gravity still acts on the real mass, so equilibria (and the
+    /// ratio criterion) are those of the real bed while the dynamics on the way are slower for the
+    /// scaled bodies. Returns the largest scale applied. The energy ledger is not valid while scaled
+    /// (switch trackEnergy off), and a scaled simulation cannot be saved: removeInertiaScaling first.
+    double scaleInertiaForStep(double factor);
+    void removeInertiaScaling();
+    bool inertiaScaled() const { return !sphereScale_.empty(); }
     /// How often a fixed step was found above the critical one at a neighbour rebuild (the contact
     /// network stiffened); the guards then decide whether the run is really unstable.
     std::int64_t stepAboveCriticalCount() const { return aboveCritical_; }
@@ -258,6 +267,8 @@ private:
     };
 
     void ensureReady();
+    /// Per body, the sum over its contacts and bonds of the bound on each one's largest eigenvalue.
+    void bodyEigenBounds(std::vector<double>& sphereSum, std::vector<double>& clumpSum) const;
     void refreshTimeStep();
     double singleContactTimeStep() const;
     void rebuildLaws();
@@ -357,6 +368,10 @@ private:
 
     // guards
     std::vector<OverlapAlarm> alarms_; ///< per thread
+
+    // density scaling (empty when off); sphere inverse masses hold the scaled values meanwhile
+    std::vector<double> sphereScale_, clumpScale_;
+    double clumpScale(std::size_t c) const { return clumpScale_.empty() ? 1.0 : clumpScale_[c]; }
 };
 
 } // namespace bdem::core

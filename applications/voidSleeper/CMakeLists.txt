@@ -1,0 +1,1 @@
+bdem_add_tool(voidSleeper SOURCES voidSleeper.cpp LIBS bdem_apps_common bdem::ballast bdem::caseio)

@@ -1,0 +1,328 @@
+#include "PackingSteps.h"
+
+#include "bdem/base/Error.h"
+#include "bdem/base/Log.h"
+#include "bdem/base/Progress.h"
+#include "bdem/base/Random.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <map>
+#include <type_traits>
+
+namespace bdem::ballast {
+
+using core::Mat3;
+using core::Quat;
+
+/// A uniformly distributed random rotation (normalised 4-d Gaussian).
+Quat randomRotation(Random& rng) {
+    Quat q(rng.normal(), rng.normal(), rng.normal(), rng.normal());
+    return q.normalized();
+}
+
+/// Exact mass properties of non-overlapping equal spheres.
+core::MassProperties clusterMassProperties(const std::vector<Vec3>& centres, double radius, double density) {
+    core::MassProperties total;
+    for (const Vec3& c : centres) total.centroid += c;
+    total.centroid /= static_cast<double>(centres.size());
+    for (const Vec3& c : centres) {
+        const core::MassProperties one = core::solidSphere(c, radius, density);
+        const Vec3 d = c - total.centroid;
+        total.mass += one.mass;
+        total.volume += one.volume;
+        total.inertia += one.inertia + one.mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
+    }
+    return total;
+}
+
+bool SphereHash::overlaps(const Vec3& x, double r) const {
+        const auto c = cellOf(x);
+        for (int dz = -1; dz <= 1; ++dz)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const auto it = cells_.find(key(c[0] + dx, c[1] + dy, c[2] + dz));
+                    if (it == cells_.end()) continue;
+                    for (const auto& [y, ry] : it->second)
+                        if ((y - x).squaredNorm() < (r + ry) * (r + ry)) return true;
+                }
+        return false;
+}
+
+void SphereHash::insert(const Vec3& x, double r) {
+        const auto c = cellOf(x);
+        cells_[key(c[0], c[1], c[2])].emplace_back(x, r);
+}
+
+std::array<long, 3> SphereHash::cellOf(const Vec3& x) const {
+        return {static_cast<long>(std::floor(x.x() / cell_)), static_cast<long>(std::floor(x.y() / cell_)),
+                static_cast<long>(std::floor(x.z() / cell_))};
+}
+
+std::uint64_t SphereHash::key(long x, long y, long z) {
+        return (static_cast<std::uint64_t>(x + (1 << 20)) << 42) ^ (static_cast<std::uint64_t>(y + (1 << 20)) << 21) ^
+               static_cast<std::uint64_t>(z + (1 << 20));
+}
+
+namespace {
+std::string phaseDetails(core::Simulation& sim, double ratio) {
+    char text[200];
+    std::snprintf(text, sizeof text, "t = %.4g s  Ek = %.3g J  ratio = %.3g  dt = %.3g s", sim.time(),
+                  sim.energy().kinetic, ratio, sim.timeStep());
+    return text;
+}
+
+} // namespace
+
+PhaseReport runPhase(core::Simulation& sim, const std::string& name, double ratioTarget, double maxTime,
+                     const PhaseControl& settings, const std::function<void()>& everyCheck,
+                     const std::function<bool()>& ready, bool waitForKineticDecay) {
+    PhaseReport report;
+    report.name = name;
+    Stopwatch clock;
+    const double start = sim.time();
+    const std::int64_t firstStep = sim.stepCount();
+    const double expectedSteps = maxTime / sim.timeStep();
+    Progress progress(name, expectedSteps, settings.progressInterval);
+    double ratio = INFINITY, peakKinetic = 0;
+    while (sim.time() - start < maxTime) {
+        sim.step(settings.checkInterval);
+        if (everyCheck) everyCheck();
+        ratio = sim.particleUnbalancedForceRatio();
+        // A bed that is still springing back can show a small ratio (its interior is squeezed evenly), so
+        // the motion must also have died down from its peak in this phase.
+        const double kinetic = sim.energy().kinetic;
+        peakKinetic = std::max(peakKinetic, kinetic);
+        progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio));
+        const bool calm = !waitForKineticDecay || kinetic <= settings.kineticDecay * peakKinetic;
+        if (ratio < ratioTarget && calm && (!ready || ready())) {
+            report.converged = true;
+            break;
+        }
+    }
+    progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio), true);
+    report.steps = sim.stepCount() - firstStep;
+    report.simulatedTime = sim.time() - start;
+    report.wallTime = clock.seconds();
+    report.finalRatio = ratio;
+    Log::instance().line(name + ": " + (report.converged ? "reached" : "did not reach") + " ratio " +
+                         formatNumber(ratioTarget) + " after " + std::to_string(report.steps) + " steps, " +
+                         formatNumber(report.simulatedTime) + " s simulated, " + formatDuration(report.wallTime));
+    return report;
+}
+
+double topOfBed(const core::Simulation& sim) {
+    double top = 0;
+    for (std::size_t s = 0; s < sim.sphereCount(); ++s) top = std::max(top, sim.positions()[s].z() + sim.radii()[s]);
+    return top;
+}
+
+core::State clumpsToClusters(const core::State& in, const std::vector<ClusterTemplate>& templates,
+                             const std::vector<int>& clumpTemplate, double density, const core::BondStrength& strength) {
+    core::State s = in;
+    std::vector<int> newIndex(in.clumpMass.size(), -1);
+    int kept = 0;
+    for (std::size_t c = 0; c < in.clumpMass.size(); ++c) {
+        if (clumpTemplate[c] == kKeepRigid) {
+            newIndex[c] = kept++;
+            continue;
+        }
+        const bool addBonds = clumpTemplate[c] >= 0; // else its bonds are in the table already, dormant
+        if (addBonds)
+            for (int k = in.clumpBegin[c]; k < in.clumpEnd[c]; ++k) s.materials[s.material[k]].density = density;
+        const Mat3 rotation = in.clumpOrientation[c].toRotationMatrix();
+        for (int k = in.clumpBegin[c]; k < in.clumpEnd[c]; ++k) {
+            const double r = s.radius[k];
+            const double rho = addBonds ? density : s.materials[s.material[k]].density;
+            const double mass = rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+            const Vec3 arm = rotation * in.memberOffset[k];
+            s.velocity[k] = in.clumpVelocity[c] + in.clumpSpin[c].cross(arm);
+            s.spin[k] = in.clumpSpin[c];
+            s.mass[k] = mass;
+            s.inverseMass[k] = 1.0 / mass;
+            s.inverseInertia[k] = 1.0 / (0.4 * mass * r * r);
+            s.clump[k] = -1;
+            s.memberOffset[k] = Vec3::Zero();
+            s.dofs[k] = core::FreeDofs;
+        }
+        if (!addBonds) continue;
+        const ClusterTemplate& t = templates[clumpTemplate[c]];
+        for (const auto& [a, b] : t.bonds) {
+            core::Bond bond;
+            bond.i = in.clumpBegin[c] + a;
+            bond.j = in.clumpBegin[c] + b;
+            bond.strength = strength;
+            s.bonds.push_back(bond);
+        }
+    }
+    // the clump tables keep the rigid ones only; their members keep their sphere indices
+    auto keepRigid = [&](auto& table) {
+        using Table = std::remove_reference_t<decltype(table)>;
+        if (table.size() != in.clumpMass.size()) return;
+        Table out;
+        for (std::size_t c = 0; c < table.size(); ++c)
+            if (newIndex[c] >= 0) out.push_back(table[c]);
+        table = std::move(out);
+    };
+    for (auto* v : {&s.clumpPosition, &s.clumpVelocity, &s.clumpSpin, &s.clumpAngularMomentum, &s.clumpInertia,
+                    &s.clumpForce, &s.clumpTorque, &s.clumpExternalForce, &s.clumpExternalTorque})
+        keepRigid(*v);
+    keepRigid(s.clumpOrientation);
+    keepRigid(s.clumpMass);
+    keepRigid(s.clumpDofs);
+    keepRigid(s.clumpBegin);
+    keepRigid(s.clumpEnd);
+    for (std::int32_t& c : s.clump)
+        if (c >= 0) c = newIndex[c];
+    s.clumpPreviousPosition.clear();
+    s.clumpPreviousVelocity.clear();
+    s.clumpPreviousOrientation.clear();
+    s.clumpDampingAcc.assign(s.clumpMass.size(), 0.0);
+    s.clumpWorkAcc.assign(s.clumpMass.size(), 0.0);
+    // The neighbour list is rebuilt with the bonds in it; the ledger starts afresh from here.
+    s.prepared = false;
+    s.energyStarted = false;
+    s.rebaselineEnergy = false;
+    s.previousVelocity.clear();
+    s.previousSpin.clear();
+    s.accFriction.clear();
+    s.accDashpot.clear();
+    s.accBondBreak.clear();
+    s.accDamping.clear();
+    s.accBoundary.clear();
+    s.previousKeptAt = -1;
+    return s;
+}
+
+RigidForm clustersToClumps(const core::State& in) {
+    RigidForm form;
+    core::State& s = form.state;
+    s = in;
+    form.clumpTemplate.assign(in.clumpMass.size(), kKeepRigid);
+    // groups of free spheres, their sphere range and whether every bond inside is intact
+    struct Range {
+        int first = -1, last = -1, count = 0;
+        bool intact = true;
+    };
+    std::map<int, Range> groups;
+    for (std::size_t k = 0; k < in.radius.size(); ++k) {
+        if (in.clump[k] >= 0 || in.group[k] < 0 || in.dofs[k] != core::FreeDofs) continue;
+        Range& r = groups[in.group[k]];
+        if (r.first < 0) r.first = static_cast<int>(k);
+        r.last = static_cast<int>(k);
+        ++r.count;
+    }
+    for (const core::Bond& b : in.bonds) {
+        if (in.group[b.i] != in.group[b.j]) continue;
+        const auto it = groups.find(in.group[b.i]);
+        if (it != groups.end() && b.state != core::BondState::Intact) it->second.intact = false;
+    }
+    for (const auto& [group, r] : groups) {
+        if (!r.intact || r.count < 2 || r.last - r.first + 1 != r.count) continue; // stays bonded spheres
+        core::MassProperties props;
+        Vec3 momentum = Vec3::Zero();
+        for (int k = r.first; k <= r.last; ++k) {
+            const double m = in.mass[k];
+            props.mass += m;
+            props.centroid += m * in.position[k];
+            momentum += m * in.velocity[k];
+        }
+        props.centroid /= props.mass;
+        for (int k = r.first; k <= r.last; ++k) {
+            const core::MassProperties one = core::solidSphere(in.position[k], in.radius[k], in.mass[k] / (4.0 / 3.0 * std::numbers::pi * std::pow(in.radius[k], 3)));
+            const Vec3 d = in.position[k] - props.centroid;
+            props.inertia += one.inertia + one.mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
+        }
+        const core::PrincipalAxes axes = core::principalAxes(props.inertia);
+        const int c = static_cast<int>(s.clumpMass.size());
+        for (int k = r.first; k <= r.last; ++k) {
+            s.clump[k] = c;
+            s.memberOffset[k] = axes.axes.transpose() * (in.position[k] - props.centroid);
+            s.mass[k] = props.mass;
+            s.inverseMass[k] = 0.0;
+            s.inverseInertia[k] = 0.0;
+        }
+        // near equilibrium the particles hardly turn: linear momentum is kept, spin is dropped
+        s.clumpPosition.push_back(props.centroid);
+        s.clumpVelocity.push_back(momentum / props.mass);
+        for (auto* v : {&s.clumpSpin, &s.clumpAngularMomentum, &s.clumpForce, &s.clumpTorque, &s.clumpExternalForce,
+                        &s.clumpExternalTorque})
+            v->push_back(Vec3::Zero());
+        s.clumpInertia.push_back(axes.moments);
+        s.clumpOrientation.push_back(core::Quat(axes.axes).normalized());
+        s.clumpMass.push_back(props.mass);
+        s.clumpDofs.push_back(core::FreeDofs);
+        s.clumpBegin.push_back(r.first);
+        s.clumpEnd.push_back(r.last + 1);
+        s.clumpDampingAcc.push_back(0.0);
+        s.clumpWorkAcc.push_back(0.0);
+        form.clumpTemplate.push_back(kRelease);
+        ++form.rigid;
+    }
+    s.clumpPreviousPosition.clear();
+    s.clumpPreviousVelocity.clear();
+    s.clumpPreviousOrientation.clear();
+    s.prepared = false;
+    s.energyStarted = false;
+    s.previousKeptAt = -1;
+    return form;
+}
+
+core::State clumpsBackToClusters(const core::State& rigid, const RigidForm& form) {
+    return clumpsToClusters(rigid, {}, form.clumpTemplate, 0.0, core::BondStrength{});
+}
+
+RelaxOutcome relaxBed(const core::State& start, bool rigidParticles, double safety, double ratio, double maxTime,
+                      const PhaseControl& control, double stepFactor) {
+    RelaxOutcome out;
+    Log& log = Log::instance();
+    // the main phase, density-scaled when asked; the ledger is off while the masses are not the real ones
+    auto mainPhase = [&](core::State state, const std::string& name, bool waitForKineticDecay) {
+        const bool tracked = state.settings.trackEnergy;
+        if (stepFactor > 1.0) state.settings.trackEnergy = false;
+        core::Simulation sim;
+        sim.loadState(state);
+        if (stepFactor > 1.0) {
+            const double most = sim.scaleInertiaForStep(stepFactor);
+            log.line(name + ": density scaling for a step up to " + formatNumber(stepFactor) +
+                     " times longer; the lightest bodies are up to " + formatNumber(most) + " times heavier");
+        }
+        sim.setAutomaticTimeStep(safety);
+        const std::size_t before = sim.bondBreaks().size();
+        out.phases.push_back(runPhase(sim, name, ratio, maxTime, control, {}, {}, waitForKineticDecay));
+        out.bondsBroken += sim.bondBreaks().size() - before;
+        sim.removeInertiaScaling();
+        core::State after = sim.saveState();
+        after.settings.trackEnergy = tracked;
+        after.energyStarted = false;
+        return after;
+    };
+    core::State bonded = start;
+    if (rigidParticles) {
+        const RigidForm form = clustersToClumps(start);
+        log.line("relax: " + std::to_string(form.rigid) + " particles relax as rigid bodies");
+        bonded = clumpsBackToClusters(mainPhase(form.state, "relax", true), form);
+    } else {
+        bonded = mainPhase(start, "relax", true);
+    }
+    core::Simulation sim;
+    sim.loadState(bonded);
+    sim.setAutomaticTimeStep(safety);
+    const std::size_t before = sim.bondBreaks().size();
+    // from a rigid equilibrium only the bonds take up their share: the motion is already down; after a
+    // bonded relaxation this phase only confirms the ratio at the real masses
+    out.phases.push_back(runPhase(sim, "bonds", ratio, maxTime, control, {}, {}, false));
+    out.bondsBroken += sim.bondBreaks().size() - before;
+    out.converged = true;
+    for (const PhaseReport& p : out.phases) {
+        out.converged = out.converged && p.converged;
+        out.simulatedTime += p.simulatedTime;
+    }
+    out.finalRatio = out.phases.back().finalRatio;
+    out.state = sim.saveState();
+    return out;
+}
+
+} // namespace bdem::ballast

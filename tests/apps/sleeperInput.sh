@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Bad input to placeSleeper and voidSleeper, on a copy of the normal tutorial after its -test run (the
+# tutorialBed fixture): each is refused with exit 1 and a message naming the key or region and why, and
+# the existing stages stay as they were.
+# Usage: sleeperInput.sh BIN_DIR WORK_DIR
+set -uo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+bin="$1" source="$2/tutorials/normal"
+[ -d "$source/stages/voidSleeper" ] || { echo "FAIL: $source has no voidSleeper stage (tutorial.normal runs first)"; exit 1; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cp -r "$source" "$work/case"
+cp "$2/tutorials/testSize" "$work/testSize"
+cd "$work/case" || exit 1
+. ../testSize
+. "$here/../support/expect.sh"
+before=$(cat stages/*/stageInfo | md5sum)
+void=("$bin/voidSleeper" -case . -overwrite "${testBed[@]}" "${testVoid[@]}")
+expect 1 "void.case.*endsHanging" -- "${void[@]}" -set void.case=middle
+expect 1 "void.depth.*(0, inf)" -- "${void[@]}" -set void.depth=-0.02
+expect 1 "does not lie under the sleeper.*ends" -- "${void[@]}" -set void.case=custom -set "void.boxes=0.06 0.09 -0.01 0.01 -0.02 0"
+expect 1 "below the formation" -- "${void[@]}" -set void.case=custom -set "void.boxes=-0.02 0.02 -0.01 0.01 -0.5 0"
+expect 1 "not below the sleeper base" -- "${void[@]}" -set void.case=custom -set "void.boxes=-0.02 0.02 -0.01 0.01 0.01 0.02"
+expect 1 "is not a box" -- "${void[@]}" -set void.case=custom -set "void.boxes=-0.02 0.02 -0.01"
+expect 1 "unsupported\|does not lie under" -- "${void[@]}" -set void.case=endsHanging -set void.unsupportedLength=0.5
+cat > open.off <<'MESH'
+OFF
+4 3 0
+0 0 0
+1 0 0
+0 1 0
+0 0 1
+3 0 2 1
+3 0 1 3
+3 0 3 2
+MESH
+place=("$bin/placeSleeper" -case . -overwrite "${testBed[@]}" "${testSleeper[@]}" "${testRelax[@]}")
+expect 1 "open.off.*not closed" -- "${place[@]}" -set sleeper.shape=mesh -set sleeper.mesh=open.off
+expect 1 "mesh file does not exist" -- "${place[@]}" -set sleeper.shape=mesh -set sleeper.mesh=none.stl
+expect 1 "centreLength" -- "${place[@]}" -set profile.centreLength=0.08
+expect 1 "sleeper.sphereRadius.*no sphere fits" -- "${place[@]}" -set sleeper.sphereRadius=0.05
+expect 1 "more than the model length" -- "${place[@]}" -set profile.baseWidth=0.2 -set profile.topWidth=0.1
+[ "$(cat stages/*/stageInfo | md5sum)" = "$before" ] || fail "a refused run changed a stage"
+[ "$failures" = 0 ] && echo "sleeper input: all checks passed"
+exit "$failures"
