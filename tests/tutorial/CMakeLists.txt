@@ -5,7 +5,10 @@ foreach(case normal endsHanging middleHanging endsAndMiddleHanging)
   add_test(NAME tutorial.${case}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/runTutorial.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/bin
                    ${BDEM_TUTORIAL_WORK} ${case})
-  set_tests_properties(tutorial.${case} PROPERTIES LABELS tutorial TIMEOUT 1200 RESOURCE_LOCK tutorialRuns)
+  # PROCESSORS 2: the tools run on two threads, and OpenMP sharing the cores with another test runs
+  # at a fraction of its speed
+  set_tests_properties(tutorial.${case} PROPERTIES LABELS tutorial TIMEOUT 1200 RESOURCE_LOCK tutorialRuns
+                                                   PROCESSORS 2)
   if(case STREQUAL normal)
     set_tests_properties(tutorial.${case} PROPERTIES FIXTURES_SETUP tutorialBed)
   else()

@@ -275,11 +275,11 @@ core::State clumpsBackToClusters(const core::State& rigid, const RigidForm& form
 }
 
 RelaxOutcome relaxBed(const core::State& start, bool rigidParticles, double safety, double ratio, double maxTime,
-                      const PhaseControl& control, double stepFactor) {
+                      const PhaseControl& control, double stepFactor, bool waitForKineticDecay) {
     RelaxOutcome out;
     Log& log = Log::instance();
     // the main phase, density-scaled when asked; the ledger is off while the masses are not the real ones
-    auto mainPhase = [&](core::State state, const std::string& name, bool waitForKineticDecay) {
+    auto mainPhase = [&](core::State state, const std::string& name) {
         const bool tracked = state.settings.trackEnergy;
         if (stepFactor > 1.0) state.settings.trackEnergy = false;
         core::Simulation sim;
@@ -303,9 +303,9 @@ RelaxOutcome relaxBed(const core::State& start, bool rigidParticles, double safe
     if (rigidParticles) {
         const RigidForm form = clustersToClumps(start);
         log.line("relax: " + std::to_string(form.rigid) + " particles relax as rigid bodies");
-        bonded = clumpsBackToClusters(mainPhase(form.state, "relax", true), form);
+        bonded = clumpsBackToClusters(mainPhase(form.state, "relax"), form);
     } else {
-        bonded = mainPhase(start, "relax", true);
+        bonded = mainPhase(start, "relax");
     }
     core::Simulation sim;
     sim.loadState(bonded);

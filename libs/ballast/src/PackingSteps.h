@@ -84,7 +84,10 @@ struct RelaxOutcome {
 };
 /// stepFactor > 1 density-scales the main phase (Simulation::scaleInertiaForStep): the equilibrium is the
 /// real one, the way there is not (the energy ledger is off meanwhile).
+/// waitForKineticDecay: the main phase also needs its kinetic energy down to kineticDecay of its peak.
+/// After a small disturbance the peak is small and that can take long; a caller that checks the result
+/// again (voidSleeper's passes) may rely on the ratio alone.
 RelaxOutcome relaxBed(const core::State& start, bool rigidParticles, double timeStepSafety, double ratio, double maxTime,
-                      const PhaseControl& control, double stepFactor = 1.0);
+                      const PhaseControl& control, double stepFactor = 1.0, bool waitForKineticDecay = true);
 
 } // namespace bdem::ballast

@@ -51,8 +51,9 @@ private:
 
 PhaseControl phaseControl(const RelaxSettings& r) { return {r.checkInterval, r.kineticDecay, r.progressInterval}; }
 
-RelaxOutcome relax(const core::State& state, const RelaxSettings& r) {
-    return relaxBed(state, r.rigid, r.timeStepSafety, r.ratio, r.maxTime, phaseControl(r), r.stepFactor);
+RelaxOutcome relax(const core::State& state, const RelaxSettings& r, bool waitForKineticDecay = true) {
+    return relaxBed(state, r.rigid, r.timeStepSafety, r.ratio, r.maxTime, phaseControl(r), r.stepFactor,
+                    waitForKineticDecay);
 }
 
 [[noreturn]] void failToRelax(const RelaxOutcome& outcome, const RelaxSettings& r, const std::string& dictionary) {
@@ -487,7 +488,9 @@ VoidResult voidSleeper(const core::State& placed, const SleeperRecord& sleeper, 
                                  "or make the voids shallower (void.depth)");
         Log::instance().line("pass " + std::to_string(pass) + ": removed " + std::to_string(removed) +
                              " particles from the voids; relaxing");
-        const RelaxOutcome relaxed = relax(state, settings.relax);
+        // after the first pass only a few particles went: the ratio decides, and the next check of the
+        // voids catches any that were still rolling
+        const RelaxOutcome relaxed = relax(state, settings.relax, pass == 1);
         result.phases.insert(result.phases.end(), relaxed.phases.begin(), relaxed.phases.end());
         result.bondsBrokenWhileRelaxing += relaxed.bondsBroken;
         if (!relaxed.converged) failToRelax(relaxed, settings.relax, "system/voidSleeperDict");
