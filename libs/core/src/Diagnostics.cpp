@@ -206,7 +206,20 @@ EnergyLedger Simulation::energy() const {
     e.bondBreakReleased = orderedSum(energyAcc_.size(), [&](std::size_t s) { return energyAcc_[s].bondBreak; });
     e.dampingDissipated = orderedSum(energyAcc_.size(), [&](std::size_t s) { return energyAcc_[s].damping; }) +
                           orderedSum(clumpDampingAcc_.size(), [&](std::size_t c) { return clumpDampingAcc_[c]; });
-    e.boundaryWork = boundaryWork_ + orderedSum(clumpWorkAcc_.size(), [&](std::size_t c) { return clumpWorkAcc_[c]; }) +
+    // The last step booked an external load's work over (x_{n+1} - x_{n-1}) / 2; the ledger stands at x_n,
+    // so the half beyond it is taken back (as the walls are shifted back above).
+    const auto clumpWork = [&](std::size_t c) {
+        double work = clumpWorkAcc_[c];
+        if (shadow) {
+            Vec3 load = clumpExtForce_[c];
+            for (int k = 0; k < 3; ++k)
+                if (clumpDofs_[c] & (1u << k)) load[k] = 0;
+            const Vec3 torque = (clumpDofs_[c] & FixRotation) ? Vec3::Zero() : clumpExtTorque_[c];
+            work -= 0.5 * dt_ * (load.dot(clumpVel_[c]) + torque.dot(clumpOmega_[c]));
+        }
+        return work;
+    };
+    e.boundaryWork = boundaryWork_ + orderedSum(clumpWorkAcc_.size(), clumpWork) +
                      orderedSum(energyAcc_.size(), [&](std::size_t s) { return energyAcc_[s].boundary; });
     e.initialTotal = initialEnergy_;
     return e;

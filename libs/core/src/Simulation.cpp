@@ -297,6 +297,16 @@ void Simulation::setClumpExternalLoad(int c, const Vec3& force, const Vec3& torq
     clumpExtTorque_[c] = torque;
 }
 
+void Simulation::setClumpLoad(int c, ClumpLoad load) {
+    requireIndex(static_cast<std::size_t>(c), clumpMass_.size(), "clump");
+    for (auto& entry : clumpLoads_)
+        if (entry.first == c) {
+            entry.second = std::move(load);
+            return;
+        }
+    clumpLoads_.emplace_back(c, std::move(load));
+}
+
 void Simulation::placeClumpMembers(int c) {
     const Mat3 rotation = clumpQuat_[c].toRotationMatrix();
     for (int s = clumpBegin_[c]; s < clumpEnd_[c]; ++s) {

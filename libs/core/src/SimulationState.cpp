@@ -121,6 +121,7 @@ State Simulation::saveState() const {
 }
 
 void Simulation::loadState(const State& s) {
+    clumpLoads_.clear();
     sphereScale_.clear();
     clumpScale_.clear();
     const std::size_t n = s.radius.size(), nc = s.clumpMass.size();

@@ -471,6 +471,8 @@ void Simulation::step(std::int64_t count) {
             needsRebuild_ = false;
             refreshTimeStep();
         }
+        for (const auto& [clump, load] : clumpLoads_)
+            load(time_, clumpPos_[clump], clumpQuat_[clump], clumpExtForce_[clump], clumpExtTorque_[clump]);
         (this->*kernel)();
         const bool keepPrevious = energyOn && (k + 1 == count || (steps_ + 1) % settings_.guardInterval == 0);
         gatherAndIntegrate(keepPrevious);

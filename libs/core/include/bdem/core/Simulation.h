@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -174,6 +175,14 @@ public:
     void setClumpDofs(int clump, unsigned fixedMask);
     /// Constant external force and torque (about the centroid) on a clump until changed.
     void setClumpExternalLoad(int clump, const Vec3& force, const Vec3& torque);
+    /// A load that follows time and the clump's pose: called at the start of every step with the time
+    /// and the clump's centroid and orientation at which that step's forces are evaluated, it sets the
+    /// external force and torque (about the centroid) for the step. Only clumps given one pay for it. It
+    /// is not part of the saved state (a function): set it again after loadState, which clears it.
+    using ClumpLoad = std::function<void(double time, const Vec3& centroid, const Quat& orientation, Vec3& force,
+                                         Vec3& torque)>;
+    void setClumpLoad(int clump, ClumpLoad load);
+    void clearClumpLoads() { clumpLoads_.clear(); }
 
     /// Advance n steps. Throws NumericalError from the guards with the step, bodies and likely cause.
     void step(std::int64_t n = 1);
@@ -322,6 +331,7 @@ private:
     std::vector<Vec3> clumpPos_, clumpVel_, clumpOmega_, clumpAngMom_, clumpInertia_, clumpForce_, clumpTorque_;
     std::vector<Vec3> clumpExtForce_, clumpExtTorque_;
     std::vector<Quat> clumpQuat_;
+    std::vector<std::pair<std::int32_t, ClumpLoad>> clumpLoads_;
     std::vector<double> clumpMass_;
     std::vector<std::uint8_t> clumpDofs_;
     std::vector<std::int32_t> clumpBegin_, clumpEnd_; ///< members of clump c: [begin[c], end[c])
