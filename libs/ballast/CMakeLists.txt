@@ -1,4 +1,4 @@
-add_library(bdem_ballast src/Gradation.cpp src/Cluster.cpp src/PackingSteps.cpp src/BedPacking.cpp src/BedMeasures.cpp src/Sleeper.cpp src/SleeperPlacement.cpp)
+add_library(bdem_ballast src/Gradation.cpp src/Cluster.cpp src/PackingSteps.cpp src/BedPacking.cpp src/BedMeasures.cpp src/Sleeper.cpp src/SleeperPlacement.cpp src/LoadTests.cpp src/Breakage.cpp)
 add_library(bdem::ballast ALIAS bdem_ballast)
 target_include_directories(bdem_ballast PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bdem_ballast PUBLIC bdem::core bdem::geometry bdem::base)

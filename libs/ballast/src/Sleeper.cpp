@@ -65,9 +65,12 @@ Vec3 SleeperRecord::current(const Vec3& p, const Vec3& centroid, const core::Qua
 }
 
 geometry::Solid SleeperRecord::solid(const core::State& state) const {
+    return solidAt(state.clumpPosition[clump], state.clumpOrientation[clump]);
+}
+
+geometry::Solid SleeperRecord::solidAt(const Vec3& centroid, const core::Quat& orientation) const {
     std::vector<Vec3> moved;
-    for (const Vec3& v : vertices)
-        moved.push_back(current(v, state.clumpPosition[clump], state.clumpOrientation[clump]));
+    for (const Vec3& v : vertices) moved.push_back(current(v, centroid, orientation));
     return geometry::Solid(std::move(moved), triangles, "sleeper");
 }
 
@@ -147,8 +150,7 @@ const char* faceName(SleeperFace face) {
 }
 
 std::vector<SleeperContact> sleeperContacts(const core::Simulation& sim, const SleeperRecord& record) {
-    const core::State state = sim.saveState();
-    const geometry::Solid solid = record.solid(state);
+    const geometry::Solid solid = record.solidAt(sim.clumpPosition(record.clump), sim.clumpOrientation(record.clump));
     std::vector<SleeperContact> out;
     for (const auto& [i, j] : sim.candidatePairs()) {
         const bool iSleeper = sim.sphereClump(i) == record.clump, jSleeper = sim.sphereClump(j) == record.clump;

@@ -53,6 +53,8 @@ struct SleeperRecord {
     /// Map a point given at creation to where it is now (the clump moved rigidly).
     Vec3 current(const Vec3& atCreation, const Vec3& centroid, const core::Quat& orientation) const;
     geometry::Solid solid(const core::State& state) const;
+    /// The solid with the clump at `centroid` and `orientation`.
+    geometry::Solid solidAt(const Vec3& centroid, const core::Quat& orientation) const;
     std::vector<Vec3> currentFasteners(const core::State& state) const;
     /// Lowest point of the solid now.
     double baseLevel(const core::State& state) const;

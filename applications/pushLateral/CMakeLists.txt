@@ -1,0 +1,1 @@
+bdem_add_tool(pushLateral SOURCES pushLateral.cpp LIBS bdem_apps_common bdem::ballast bdem::caseio)

@@ -1,0 +1,112 @@
+// pushLateral: the quasi-static lateral push of the sleeper along its length; the ballast's resistance
+// against displacement, split into base, crib and shoulder, and its value at the report displacement.
+#include "CaseDictionaries.h"
+#include "StageReports.h"
+
+#include "bdem/ballast/LoadTests.h"
+#include "bdem/base/Error.h"
+#include "bdem/base/Log.h"
+#include "bdem/caseio/Plot.h"
+#include "bdem/caseio/StateFile.h"
+#include "bdem/tool/Tool.h"
+
+#include <cstdio>
+
+using namespace bdem;
+
+namespace {
+
+const config::Schema& pushLateralDict() {
+    static const config::Schema schema = [] {
+        using namespace config;
+        Schema s("system/pushLateralDict", "quasi-static lateral push of the sleeper along its length");
+        s.real("push.rate", 0.01, openRange(0, 10), "sleeper speed along its length (+x) [m/s]")
+            .real("push.displacement", 0.004, positive(), "final displacement [m]")
+            .choice("push.vertical", "free", {"free", "held"}, "vertical motion of the sleeper during the push")
+            .real("push.damping", 0.7, halfOpen(0, 1), "local damping (quasi-static) [-]")
+            .integer("push.samples", 200, closed(10, 1e6), "resistance samples over the push [-]")
+            .real("run.timeStepSafety", 0.5, openRange(0, 1), "time step as a fraction of the critical one [-]")
+            .real("report.displacement", 0.002, positive(), "displacement at which the resistance is reported [m]")
+            .real("report.window", 0.0004, positive(),
+                  "the reported resistance is the mean of the samples within this span around report.displacement [m]");
+        return s;
+    }();
+    return schema;
+}
+
+ballast::LateralSettings readSettings(tool::Context& ctx) {
+    const config::Dictionary& d = ctx.dictionary("system/pushLateralDict");
+    ballast::LateralSettings s;
+    s.rate = d.real("push.rate");
+    s.finalDisplacement = d.real("push.displacement");
+    s.verticalFree = d.text("push.vertical") == "free";
+    s.damping = d.real("push.damping");
+    s.samples = static_cast<int>(d.integer("push.samples"));
+    s.timeStepSafety = d.real("run.timeStepSafety");
+    s.reportAt = d.real("report.displacement");
+    s.reportWindow = d.real("report.window");
+    if (s.reportAt + 0.5 * s.reportWindow > s.finalDisplacement)
+        throw InputError("system/pushLateralDict", "report.displacement", formatNumber(s.reportAt),
+                         "report.displacement + report.window / 2 <= push.displacement (" + formatNumber(s.finalDisplacement) + " m)");
+    s.threads = ctx.threads();
+    s.progressInterval = ctx.progressInterval();
+    return s;
+}
+
+void writeReport(const std::filesystem::path& folder, const ballast::LateralResult& r, const ballast::LateralSettings& s) {
+    caseio::CsvTable curve({{"displacement", "m"}, {"vertical displacement", "m"}, {"resistance", "N"}, {"base", "N"},
+                            {"crib", "N"}, {"shoulder", "N"}, {"top", "N"}, {"unassigned", "N"}});
+    caseio::PlotSeries total("total", "lines"), base("base", "lines"), crib("crib", "lines"), shoulder("shoulder", "lines");
+    for (const auto& p : r.samples) {
+        curve.addRow({p.displacement, p.verticalDisplacement, p.total, p.base, p.crib, p.shoulder, p.top, p.other()});
+        const std::pair<caseio::PlotSeries*, double> parts[] = {{&total, p.total}, {&base, p.base}, {&crib, p.crib}, {&shoulder, p.shoulder}};
+        for (const auto& [series, value] : parts) {
+            series->x.push_back(1e3 * p.displacement);
+            series->y.push_back(1e-3 * value);
+        }
+    }
+    curve.write(folder / "resistance.csv");
+    const auto& a = r.atReport;
+    caseio::CsvTable summary({{"report displacement", "m"}, {"resistance", "N"}, {"base", "N"}, {"crib", "N"}, {"shoulder", "N"},
+                              {"top", "N"}, {"samples averaged", "-"}, {"rate", "m/s"}, {"steps", "-"}});
+    summary.addRow({s.reportAt, a.total, a.base, a.crib, a.shoulder, a.top, static_cast<double>(r.samplesInWindow), s.rate,
+                    static_cast<double>(r.steps)});
+    summary.write(folder / "summary.csv");
+    caseio::plotPng(folder / "resistance.png", {"Lateral ballast resistance", "sleeper displacement [mm]", "resistance [kN]",
+                                                false, {total, base, crib, shoulder}});
+    char line[240];
+    std::snprintf(line, sizeof line, "\nresistance at %.3g mm: %.4g N (base %.4g, crib %.4g, shoulder %.4g, top %.3g; mean of %zu samples)",
+                  1e3 * s.reportAt, a.total, a.base, a.crib, a.shoulder, a.top, r.samplesInWindow);
+    Log::instance().line(line);
+}
+
+void push(tool::Context& ctx) {
+    const ballast::LateralSettings settings = readSettings(ctx);
+    caseio::StateExtras extras;
+    const core::State input = caseio::readState(ctx.caseDirectory().stage(ctx.inputStage()), &extras);
+    const ballast::SleeperRecord sleeper = ballast::loadSleeper(extras.numbers, "stages/" + ctx.inputStage());
+
+    caseio::StageWriter stage(ctx.caseDirectory(), "pushLateral", ctx.overwrite());
+    const ballast::LateralResult result = ballast::pushLateral(input, sleeper, settings);
+
+    caseio::writeState(stage.folder(), result.state, extras);
+    const geometry::Solid now = sleeper.solid(result.state);
+    apps::writeSolids(stage.folder() / "sleeper.vtp", {&now});
+    writeReport(ctx.caseDirectory().postProcessing("pushLateral"), result, settings);
+    auto& info = ctx.stageInfo();
+    info.set("resistanceAtReport", formatNumber(result.atReport.total));
+    info.set("end", tool::timestamp());
+    stage.commit(info);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    const tool::ToolSpec spec{"pushLateral",
+                              "quasi-static lateral push of the sleeper: resistance split into base, crib and shoulder",
+                              "voidSleeper",
+                              "pushLateral",
+                              {&pushLateralDict()},
+                              false};
+    return tool::run(argc, argv, spec, push);
+}

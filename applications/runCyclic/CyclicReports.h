@@ -1,0 +1,17 @@
+#pragma once
+// What runCyclic writes besides its state: the time series, the per-cycle table, monitors, plots, and the
+// snapshot series.
+#include "bdem/ballast/LoadTests.h"
+
+#include <filesystem>
+
+namespace bdem::apps {
+
+void writeCyclicReports(const std::filesystem::path& folder, const ballast::CyclicRecord& record,
+                        const ballast::CyclicSettings& settings, const core::State& final, double wallPerCycle);
+
+/// Move the snapshot states into the stage and index them in snapshots.pvd (times from the record).
+void moveSnapshots(const std::filesystem::path& snapshots, const std::filesystem::path& stage,
+                   const ballast::CyclicRecord& record, const ballast::CyclicSettings& settings);
+
+} // namespace bdem::apps
