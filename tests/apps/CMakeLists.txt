@@ -15,3 +15,8 @@ add_test(NAME apps.sleeperInput COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sleeperInput
                                         ${PROJECT_BINARY_DIR}/tutorialRuns)
 set_tests_properties(apps.sleeperInput PROPERTIES LABELS apps TIMEOUT 300 FIXTURES_REQUIRED tutorialBed
                                                   RESOURCE_LOCK tutorialRuns)
+
+add_test(NAME apps.loadTests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loadTests.sh ${PROJECT_BINARY_DIR}/bin
+                                     ${PROJECT_BINARY_DIR}/tutorialRuns)
+set_tests_properties(apps.loadTests PROPERTIES LABELS apps TIMEOUT 900 FIXTURES_REQUIRED tutorialBed
+                                               RESOURCE_LOCK tutorialRuns PROCESSORS 2)

@@ -12,12 +12,14 @@ small=(-set section.topWidth=0.3 -set section.thickness=0.1 -set section.cribHei
        -set section.shoulderHeap=0.03 -set section.shoulderStart=0.05 -set section.modelLength=0.12)
 case="$work/case"
 mkdir -p "$case/system" "$case/constant"
-for tool in generateGradation packBed placeSleeper voidSleeper; do
+for tool in generateGradation packBed placeSleeper voidSleeper runCyclic pushLateral analyseBreakage; do
   # -help, -version and -printDict work without a case
   expect 0 "Usage: $tool" -- "$bin/$tool" -help
   expect 0 "$tool 0." -- "$bin/$tool" -version
   expect 0 "^seed = 1" -- "$bin/$tool" -printDict
-  expect 0 "section.topWidth\|topWidth = 3.6" -- "$bin/$tool" -printDict constant/bedSection
+  if "$bin/$tool" -help | grep -q "constant/bedSection"; then
+    expect 0 "section.topWidth\|topWidth = 3.6" -- "$bin/$tool" -printDict constant/bedSection
+  fi
   expect 1 "is not a dictionary" -- "$bin/$tool" -printDict system/nothing
   expect 1 "unrecognised option\|unknown option\|unrecognized" -- "$bin/$tool" -case "$case" -bogus
   # a missing dictionary names the file and the way to make one

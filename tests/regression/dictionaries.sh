@@ -4,7 +4,7 @@
 set -uo pipefail
 src="$1" bin="$2"
 failures=0
-for tool in generateGradation packBed; do
+for tool in generateGradation packBed placeSleeper voidSleeper runCyclic pushLateral analyseBreakage; do
   for file in $("$bin/$tool" -help | sed -n 's/^Reads .* the dictionaries\(.*\); writes.*/\1/p'); do
     expected="$src/etc/dictionaries/$(basename "$file")"
     if ! diff -u "$expected" <("$bin/$tool" -printDict "$file") >/dev/null; then

@@ -1,6 +1,7 @@
 // checkStage STAGE_DIR [--min-spheres N]: reads a stage's state files with the VTK readers, loads them
 // into the engine (which checks that the tables agree) and checks that every number is finite.
 // Prints "spheres N bonds M clumps C walls W" and exits 0, or explains the problem and exits 1.
+// checkStage STAGE_DIR --print-weight: prints the weight of everything in the state [N].
 #include "bdem/base/Error.h"
 #include "bdem/caseio/StateFile.h"
 #include "bdem/core/Simulation.h"
@@ -20,6 +21,15 @@ int main(int argc, char** argv) {
         const bdem::core::State state = bdem::caseio::readState(argv[1]);
         bdem::core::Simulation sim;
         sim.loadState(state);
+        if (argc >= 3 && std::string(argv[2]) == "--print-weight") {
+            double mass = 0;
+            for (std::size_t k = 0; k < state.radius.size(); ++k)
+                if (state.clump[k] < 0) mass += state.mass[k];
+            for (double m : state.clumpMass) mass += m;
+            std::cout.precision(17);
+            std::cout << mass * state.settings.gravity.norm() << "\n";
+            return 0;
+        }
         for (std::size_t k = 0; k < state.radius.size(); ++k)
             if (!state.position[k].allFinite() || !state.velocity[k].allFinite() || !std::isfinite(state.radius[k])) {
                 std::cerr << argv[1] << ": sphere " << k << " has a non-finite value\n";

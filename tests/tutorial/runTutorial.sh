@@ -3,7 +3,7 @@
 # wrote: every stage opens with the VTK readers and loads into the engine, CSV tables are finite, the
 # packed bed follows the section within one mean particle size and reached equilibrium, the sleeper
 # clump has the solid's mass and inertia and no ballast overlaps it, and the voids are empty with no
-# base contact over them. The tutorials run in WORK_DIR/tutorials: `normal` copies them there afresh;
+# base contact over them; the load tests wrote their stages, snapshot series and plots. The tutorials run in WORK_DIR/tutorials: `normal` copies them there afresh;
 # the hanging cases then branch from its placeSleeper stage, as they do in the source tree.
 set -uo pipefail
 src="$1" bin="$2" work="$3" name="$4"
@@ -24,16 +24,26 @@ failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
 BDEM_DIR="$src" BDEM_BIN="$bin" ./Allrun -test || { echo "FAIL: Allrun -test exited $?"; exit 1; }
-expected=(voidSleeper)
-[ "$name" = normal ] && expected=(generateGradation packBed placeSleeper voidSleeper)
+expected=(voidSleeper runCyclic pushLateral analyseBreakage)
+[ "$name" = normal ] && expected=(generateGradation packBed placeSleeper "${expected[@]}")
 for tool in "${expected[@]}"; do
   [ -f "stages/$tool/stageInfo" ] || fail "stages/$tool was not written"
   [ -f "log.$tool" ] || fail "log.$tool missing"
 done
 for log in log.*; do tail -1 "$log" | grep -qx End || fail "$log does not end with End"; done
-for stage in stages/*/; do
-  "$bin/checkStage" "$stage" --min-spheres 1 || fail "stage $stage does not read back"
+for stage in stages/*/ stages/runCyclic/snapshots/*/; do
+  [ -f "$stage/state.vtm" ] || continue # analyseBreakage writes a point layer, not a state
+  "$bin/checkStage" "$stage" --min-spheres 1 > /dev/null || fail "stage $stage does not read back"
 done
+if [ -f stages/runCyclic/snapshots.pvd ]; then
+  for f in $(grep -o 'file="[^"]*"' stages/runCyclic/snapshots.pvd | cut -d'"' -f2); do
+    [ -f "stages/runCyclic/$f" ] || fail "snapshots.pvd names $f, which does not exist"
+  done
+  [ "$(grep -c '<DataSet' stages/runCyclic/snapshots.pvd)" -ge 2 ] || fail "snapshots.pvd lists fewer than two snapshots"
+else
+  fail "stages/runCyclic/snapshots.pvd missing"
+fi
+[ -s stages/analyseBreakage/breaks.vtp ] || fail "stages/analyseBreakage/breaks.vtp missing"
 for csv in $(find postProcessing -name '*.csv'); do
   head -1 "$csv" | grep -q '\[' || fail "$csv header has no units"
   if tail -n +2 "$csv" | grep -qiE '(^|,)(-?nan|-?inf)(,|$)'; then
@@ -42,7 +52,9 @@ for csv in $(find postProcessing -name '*.csv'); do
   fi
 done
 if command -v gnuplot >/dev/null; then
-  for png in generateGradation/gradation.png packBed/profile.png placeSleeper/baseSupport.png voidSleeper/baseSupport.png; do
+  for png in generateGradation/gradation.png packBed/profile.png placeSleeper/baseSupport.png voidSleeper/baseSupport.png \
+             runCyclic/settlement.png runCyclic/contactForce.png runCyclic/brokenBonds.png runCyclic/monitors.png \
+             pushLateral/resistance.png analyseBreakage/brokenTotal.png; do
     [ -d "postProcessing/${png%%/*}" ] || continue
     [ -s "postProcessing/$png" ] || fail "postProcessing/$png missing"
   done

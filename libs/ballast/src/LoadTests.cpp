@@ -193,6 +193,7 @@ BallastForceStatistics ballastContactForces(const core::Simulation& sim, int sle
 
 std::vector<int> nearestClusters(const core::State& state, int sleeperClump, const std::vector<Vec3>& points,
                                  const std::string& where) {
+    if (points.empty()) return {};
     std::map<int, std::pair<Vec3, double>> centres; // group -> (mass moment, mass)
     for (std::size_t s = 0; s < state.radius.size(); ++s) {
         if (state.group[s] < 0 || (sleeperClump >= 0 && state.clump[s] == sleeperClump)) continue;
@@ -411,6 +412,7 @@ LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper
     sim.setClumpDofs(c, core::FixX | core::FixY | core::FixRotation | (settings.verticalFree ? 0u : core::FixZ));
     sim.setClumpVelocity(c, Vec3(settings.rate, 0, 0), Vec3::Zero());
     sim.setAutomaticTimeStep(settings.timeStepSafety);
+    sim.rebaselineEnergy(); // the balance of this push alone, not of the stages before it
     const Vec3 start = sim.clumpPosition(c);
     const double startTime = sim.time(), firstStep = static_cast<double>(sim.stepCount());
     LateralResult result;

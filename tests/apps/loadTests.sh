@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# runCyclic, pushLateral and analyseBreakage on a copy of the normal tutorial after its -test run (the
+# tutorialBed fixture):
+#   - bad input (negative frequency, zero cycles, a monitor outside the bed, a load table out of order,
+#     a report point beyond the push) is refused with exit 1 naming the key or row; no stage changes;
+#   - a run killed with SIGKILL at a random moment and resumed (also over the half-written folders a kill
+#     during a checkpoint or snapshot write leaves) ends bit-identical to an uninterrupted run;
+#   - the applied load in samples.csv is the formula's; analyseBreakage counts what the engine's
+#     per-mode counters say (the quasi-static floor balance is tests/unit/ballast/LoadTestsTest.cpp);
+#   - the lateral resistance parts sum to the push force, and halving the rate moves it by less than 20 %.
+# Usage: loadTests.sh BIN_DIR WORK_DIR
+set -uo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+bin="$1" source="$2/tutorials/normal"
+[ -d "$source/stages/voidSleeper" ] || { echo "FAIL: $source has no voidSleeper stage (tutorial.normal runs first)"; exit 1; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+mkdir -p "$work/case/stages"
+cp -r "$source/constant" "$source/system" "$work/case/"
+for s in generateGradation packBed placeSleeper voidSleeper; do cp -r "$source/stages/$s" "$work/case/stages/"; done
+cp "$2/tutorials/testSize" "$work/testSize"
+cd "$work/case" || exit 1
+. ../testSize
+. "$here/../support/expect.sh"
+
+# a short run: 3 cycles at 100 Hz, a checkpoint and a snapshot after every cycle
+cyclic=("$bin/runCyclic" -case . -threads 2 "${testBed[@]}" "${testCyclic[@]}" -set load.frequency=100
+        -set load.cycles=3 -set output.samplesPerCycle=10)
+
+before=$(cat stages/*/stageInfo | md5sum)
+expect 1 "load.frequency.*(0, 10000)" -- "${cyclic[@]}" -set load.frequency=-20
+expect 1 "load.cycles.*\[1, 1e+06\]" -- "${cyclic[@]}" -set load.cycles=0
+expect 1 "monitor.points.*inside the bed" -- "${cyclic[@]}" -set "monitor.points=0 0.05 0.5"
+expect 1 "monitor.points.*not a point" -- "${cyclic[@]}" -set "monitor.points=0 0.05"
+printf 'time [s],force per fastener [N]\n0,0\n0.02,-100\n0.01,-50\n' > constant/load.csv
+expect 1 "load.csv: row 4.*increase strictly" -- "${cyclic[@]}" -set load.spectrum=table
+rm constant/load.csv
+expect 1 "load.csv.*missing" -- "${cyclic[@]}" -set load.spectrum=table
+expect 1 "report.displacement" -- "$bin/pushLateral" -case . "${testPush[@]}" -set report.displacement=0.002
+expect 1 "push.rate" -- "$bin/pushLateral" -case . "${testPush[@]}" -set push.rate=-1
+[ "$(cat stages/*/stageInfo | md5sum)" = "$before" ] || fail "a refused run changed a stage"
+
+# the uninterrupted reference
+"${cyclic[@]}" > log.reference 2>&1 || fail "the reference runCyclic failed: $(tail -5 log.reference)"
+mkdir -p reference
+cp stages/runCyclic/*.vtp postProcessing/runCyclic/samples.csv postProcessing/runCyclic/cycles.csv \
+   postProcessing/runCyclic/monitors.csv reference/
+cp -r stages/runCyclic/snapshots reference/snapshots
+rm -rf stages/runCyclic postProcessing/runCyclic
+
+# killed at random moments, resumed until it finishes
+seconds=$(awk -v s=$RANDOM 'BEGIN { srand(s); printf "%.1f", 3 + 6 * rand() }')
+"${cyclic[@]}" > log.killed 2>&1 &
+pid=$!
+sleep "$seconds"
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+echo "killed after $seconds s: $(grep -c '^checkpoint after' log.killed) checkpoint(s) written"
+# what a kill during a checkpoint or snapshot write leaves behind
+if [ -d stages/.runCyclic.work ]; then
+  mkdir -p stages/.runCyclic.work/checkpoint_000002.tmp stages/.runCyclic.work/snapshots/cycle_000003.tmp
+  echo garbage > stages/.runCyclic.work/checkpoint_000002.tmp/spheres.vtp
+fi
+[ -d stages/runCyclic ] && fail "a killed run left a stages/runCyclic"
+for attempt in 1 2 3; do
+  "${cyclic[@]}" -resume > log.resumed 2>&1 && break
+  fail "runCyclic -resume failed: $(tail -5 log.resumed)"
+done
+grep -q "resuming from\|no checkpoint to resume from" log.resumed || fail "the resumed run does not say where it resumed from"
+for f in reference/*.vtp; do
+  cmp -s "$f" "stages/runCyclic/$(basename "$f")" || fail "stages/runCyclic/$(basename "$f") differs after kill and resume"
+done
+for f in samples.csv cycles.csv monitors.csv; do
+  cmp -s "reference/$f" "postProcessing/runCyclic/$f" || fail "postProcessing/runCyclic/$f differs after kill and resume"
+done
+[ "$(ls stages/runCyclic/snapshots)" = "$(ls reference/snapshots)" ] || fail "the snapshots differ after kill and resume"
+[ -d stages/.runCyclic.work ] && fail "the work folder was not removed after the run"
+
+# the applied load is the formula's, at the time of each row
+awk -F, -v f0=350 -v f=100 -v t0="$(awk -F, 'NR==2 {printf "%.17g", $1 - $2 / 100}' postProcessing/runCyclic/samples.csv)" \
+  'NR > 1 { t = $1 - t0; want = f0 * (-1 - sin(2 * 3.141592653589793 * f * t - 3.141592653589793 / 2));
+            d = $3 - want; if (d < 0) d = -d; if (d > 1e-6 * f0) bad++; if ($4 != 4 * $3) bad++ }
+       END { exit bad > 0 }' postProcessing/runCyclic/samples.csv || fail "the load column is not F0 (-1 - sin(2 pi f t - pi/2))"
+
+# breakage analysis counts the engine's break records as the run's per-mode counters do
+"$bin/analyseBreakage" -case . "${testBreakage[@]}" > log.analyseBreakage 2>&1 || fail "analyseBreakage failed"
+read -r tension shear < <(awk -F, 'END { print $7, $8 }' postProcessing/runCyclic/cycles.csv)
+[ "$(awk -F, 'NR == 2 { print $2 }' postProcessing/analyseBreakage/table2.csv)" = "$tension" ] || fail "tension breaks: analysis and run disagree"
+[ "$(awk -F, 'NR == 3 { print $2 }' postProcessing/analyseBreakage/table2.csv)" = "$shear" ] || fail "shear breaks: analysis and run disagree"
+[ "$(awk -F, 'END { print $7 }' postProcessing/analyseBreakage/perCycle.csv)" = "$((tension + shear))" ] || fail "per-cycle breaks do not add up"
+
+# lateral push: the parts sum to the total, and halving the rate changes the resistance by less than
+# 20 %. On this small bed a contact that starts hits with a force of about v sqrt(k m) (6 N at 6 mm/s
+# for a 20 g particle), as large as the resistance itself, so the check needs slow pushes: 0.4 mm at
+# 6.25 and 3.125 mm/s, reported at 0.2 mm (measured: 3.21 N and 2.79 N, 13 %; see doc/loadTests.md)
+push=("$bin/pushLateral" -case . -threads 2 -overwrite -set push.displacement=0.0004 -set report.displacement=0.0002
+      -set report.window=0.0002 -set push.samples=40)
+"${push[@]}" -set push.rate=0.00625 > log.push 2>&1 || fail "pushLateral failed: $(tail -5 log.push)"
+awk -F, 'NR > 1 { d = $8; if (d < 0) d = -d; t = $3; if (t < 0) t = -t; if (d > 1e-9 * t + 1e-9) bad++ } END { exit bad > 0 }' \
+  postProcessing/pushLateral/resistance.csv || fail "the resistance parts do not sum to the push force"
+fast=$(awk -F, 'NR == 2 { print $2 }' postProcessing/pushLateral/summary.csv)
+"${push[@]}" -set push.rate=0.003125 > log.pushSlow 2>&1 || fail "the slower push failed: $(tail -5 log.pushSlow)"
+slow=$(awk -F, 'NR == 2 { print $2 }' postProcessing/pushLateral/summary.csv)
+echo "resistance at 0.2 mm: $fast N at 6.25 mm/s, $slow N at 3.125 mm/s"
+awk -v a="$fast" -v b="$slow" 'BEGIN { d = (a - b) / b; if (d < 0) d = -d; exit !(d < 0.2) }' ||
+  fail "halving the push rate changed the resistance by 20 % or more ($fast N against $slow N)"
+[ "$failures" = 0 ] && echo "load tests: all checks passed"
+exit "$failures"

@@ -1,0 +1,217 @@
+// The load-test library: the fastener load formula and table, the cyclic run's load assembly in a
+// quasi-static check (the floor carries weight plus load), a tilting load's torque, resume from a
+// checkpoint, the lateral split summing to the push force, and the breakage zones and cycle counts.
+#include "bdem/ballast/Breakage.h"
+#include "bdem/ballast/LoadTests.h"
+#include "bdem/ballast/Sleeper.h"
+#include "bdem/base/Error.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace bdem;
+using namespace bdem::ballast;
+
+namespace {
+
+/// A small slab sleeper (0.2 x 0.06 x 0.04 m) of spheres resting on a floor plane, recorded as
+/// placeSleeper records it, with four fasteners on its top.
+struct SlabOnFloor {
+    core::State state;
+    SleeperRecord record;
+};
+
+SlabOnFloor slabOnFloor() {
+    const double r = 0.01;
+    const geometry::Solid solid = geometry::boxSolid(Vec3(-0.1, -0.03, 0), Vec3(0.1, 0.03, 0.04), "slab");
+    core::Simulation sim;
+    core::Settings settings;
+    settings.stiffnessConvention = core::StiffnessConvention::PerContact;
+    sim.setSettings(settings);
+    const int m = sim.addMaterial(core::Material{"sleeper", 1e6, 1e6, 0.5, 2800.0, 1.0, 1.0});
+    core::WallMaterial wall;
+    wall.name = "floor";
+    wall.normalStiffness = 1e6;
+    wall.shearStiffness = 1e6;
+    wall.friction = 0.5;
+    sim.addPlane("floor", Vec3::Zero(), Vec3::UnitZ(), wall);
+    const auto centres = sleeperSphereCentres(solid, r, 1.0);
+    core::MassProperties props;
+    props.volume = solid.moments().volume;
+    props.mass = 2800 * props.volume;
+    props.centroid = solid.moments().centroid;
+    props.inertia = 2800 * solid.moments().inertia;
+    sim.addClump(centres, std::vector<double>(centres.size(), r), m, &props, -1);
+    SlabOnFloor out{sim.saveState(), {}};
+    out.record.clump = 0;
+    out.record.sphereRadius = r;
+    out.record.vertices = solid.vertices();
+    out.record.triangles = solid.triangles();
+    out.record.fasteners = {Vec3(-0.08, -0.01, 0.04), Vec3(-0.08, 0.01, 0.04), Vec3(0.08, -0.01, 0.04), Vec3(0.08, 0.01, 0.04)};
+    out.record.centroidAtCreation = out.state.clumpPosition[0];
+    out.record.orientationAtCreation = out.state.clumpOrientation[0];
+    return out;
+}
+
+class KeepNothing : public CyclicOutput {
+public:
+    void snapshot(int, const core::Simulation&) override { ++snapshots; }
+    void checkpoint(int cycle, const core::State& state, const CyclicRecord& record) override {
+        if (cycle == 1) {
+            saved = state;
+            savedRecord = record;
+        }
+    }
+    int snapshots = 0;
+    core::State saved;
+    CyclicRecord savedRecord;
+};
+
+CyclicSettings staticLoad(double perFastener) {
+    CyclicSettings s;
+    s.load = FastenerLoad::table({0.0, 0.02, 10.0}, {0.0, -perFastener, -perFastener});
+    s.frequency = 5;
+    s.cycles = 2;
+    s.damping = 0.7;
+    s.samplesPerCycle = 10;
+    s.snapshotEvery = 0;
+    s.checkpointEvery = 1;
+    return s;
+}
+
+} // namespace
+
+TEST(FastenerLoad, TheFormulaIsZeroAtWholeCyclesAndPeaksAtHalfCycles) {
+    const FastenerLoad f = FastenerLoad::sine(70e3, 20);
+    EXPECT_NEAR(f(0.0), 0.0, 1e-9);
+    EXPECT_NEAR(f(0.05), 0.0, 1e-6);
+    EXPECT_NEAR(f(0.025), -140e3, 1e-6);
+    EXPECT_NEAR(f(0.0125), -70e3, 1e-6);
+}
+
+TEST(FastenerLoad, TheTableInterpolatesAndHoldsItsEnds) {
+    const FastenerLoad f = readLoadTable("time [s],force [N]\n0,0\n0.1,-100\n0.3,-50\n", "load.csv");
+    EXPECT_DOUBLE_EQ(f(0.05), -50.0);
+    EXPECT_DOUBLE_EQ(f(0.2), -75.0);
+    EXPECT_DOUBLE_EQ(f(1.0), -50.0);
+}
+
+TEST(FastenerLoad, BadTablesAreRefusedNamingTheRow) {
+    try {
+        readLoadTable("time [s],force [N]\n0,0\n0.2,-1\n0.1,-2\n", "constant/load.csv");
+        FAIL() << "a table out of order was accepted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("row 4"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(readLoadTable("time,force\n0,0\n0.1,x\n", "load.csv"), InputError);
+    EXPECT_THROW(readLoadTable("time,force\n0,0\n", "load.csv"), InputError);
+    EXPECT_THROW(readLoadTable("time,force\n-1,0\n0.1,0\n", "load.csv"), InputError);
+}
+
+TEST(CyclicRun, UnderAHeldLoadTheFloorCarriesWeightPlusLoad) {
+    const SlabOnFloor slab = slabOnFloor();
+    CyclicRecord record;
+    KeepNothing output;
+    const double perFastener = 2.0; // four of them: 8 N against a weight of 13 N
+    const core::State end = runCyclic(slab.state, slab.record, staticLoad(perFastener), record, output);
+    const double weight = end.clumpMass[0] * 9.81;
+    ASSERT_EQ(record.cycles.size(), 2u);
+    const auto& last = record.samples.back();
+    EXPECT_DOUBLE_EQ(last[3], -4 * perFastener);
+    EXPECT_NEAR(last[22] / (weight + 4 * perFastener), 1.0, 1e-4);
+    EXPECT_EQ(output.snapshots, 2); // cycle 0 and the last
+}
+
+TEST(CyclicRun, AnOffCentreLoadTiltsTheSleeperTowardsIt) {
+    SlabOnFloor slab = slabOnFloor();
+    CyclicRecord symmetric, oneSided;
+    KeepNothing output;
+    runCyclic(slab.state, slab.record, staticLoad(3.0), symmetric, output);
+    slab.record.fasteners = {Vec3(0.08, -0.01, 0.04), Vec3(0.08, 0.01, 0.04)}; // one rail seat only
+    runCyclic(slab.state, slab.record, staticLoad(6.0), oneSided, output);
+    // the +x end pressed down turns the slab about +y (right hand rule); the symmetric load does not
+    const double tilt = oneSided.samples.back()[6];
+    EXPECT_GT(tilt, 0.0);
+    EXPECT_GT(tilt, 100 * std::abs(symmetric.samples.back()[6]));
+}
+
+TEST(CyclicRun, ResumingFromACheckpointEndsBitIdentical) {
+    const SlabOnFloor slab = slabOnFloor();
+    CyclicSettings s = staticLoad(2.0);
+    s.load = FastenerLoad::sine(2.0, 5.0);
+    CyclicRecord straight;
+    KeepNothing output;
+    const core::State a = runCyclic(slab.state, slab.record, s, straight, output);
+    CyclicRecord resumed = output.savedRecord;
+    ASSERT_EQ(resumed.cyclesDone, 1);
+    KeepNothing again;
+    const core::State b = runCyclic(output.saved, slab.record, s, resumed, again);
+    EXPECT_EQ(a.position, b.position);
+    EXPECT_EQ(a.velocity, b.velocity);
+    EXPECT_EQ(straight.samples, resumed.samples);
+    EXPECT_EQ(straight.cycles, resumed.cycles);
+}
+
+TEST(LateralPush, TheFaceSplitSumsToThePushForce) {
+    const SlabOnFloor slab = slabOnFloor();
+    LateralSettings s;
+    s.rate = 0.01;
+    s.finalDisplacement = 0.001;
+    s.reportAt = 0.0005;
+    s.reportWindow = 0.0002;
+    s.samples = 20;
+    const LateralResult r = pushLateral(slab.state, slab.record, s);
+    ASSERT_EQ(r.samples.size(), 20u);
+    const double weight = r.state.clumpMass[0] * 9.81;
+    for (const LateralSample& p : r.samples) {
+        // the floor is a wall, not ballast: its friction is in the total and in no face's part
+        EXPECT_NEAR(p.base + p.crib + p.shoulder + p.top, 0.0, 1e-12);
+        EXPECT_DOUBLE_EQ(p.other(), p.total);
+    }
+    // sliding on the floor: the resistance is the floor friction, mu times the weight
+    EXPECT_NEAR(r.atReport.total / (0.5 * weight), 1.0, 1e-3);
+    EXPECT_GT(r.samplesInWindow, 0u);
+}
+
+TEST(Breakage, ZonesFollowTheDocumentedOrder) {
+    ZoneLayout z;
+    z.sleeperStart = -1.3;
+    z.sleeperEnd = 1.3;
+    z.baseLevel = 0.35;
+    z.railSeatLeft = -0.75;
+    z.railSeatRight = 0.75;
+    z.voids = {{-0.4, 0.4}};
+    EXPECT_EQ(classifyBreak(Vec3(0.0, 0.3, 0.4), z), BreakZone::Crib);
+    EXPECT_EQ(classifyBreak(Vec3(1.5, 0.3, 0.4), z), BreakZone::Shoulder);
+    EXPECT_EQ(classifyBreak(Vec3(1.5, 0.3, 0.3), z), BreakZone::Shoulder);
+    EXPECT_EQ(classifyBreak(Vec3(0.0, 0.3, 0.1), z), BreakZone::Deep);
+    EXPECT_EQ(classifyBreak(Vec3(0.1, 0.3, 0.3), z), BreakZone::UnderVoids);
+    EXPECT_EQ(classifyBreak(Vec3(-0.8, 0.3, 0.3), z), BreakZone::RailSeatLeft);
+    EXPECT_EQ(classifyBreak(Vec3(0.6, 0.3, 0.3), z), BreakZone::RailSeatRight);
+    EXPECT_EQ(classifyBreak(Vec3(1.1, 0.3, 0.3), z), BreakZone::UnderSleeper);
+}
+
+TEST(Breakage, BreaksAreCountedByCycleModeAndZoneAfterTheStart) {
+    ZoneLayout z;
+    z.sleeperStart = -1;
+    z.sleeperEnd = 1;
+    z.baseLevel = 0.3;
+    std::vector<core::BondBreak> breaks(4);
+    breaks[0].time = 0.5; // before loading: not counted
+    breaks[1].time = 1.01;
+    breaks[1].mode = core::BondState::BrokenShear;
+    breaks[2].time = 1.06;
+    breaks[3].time = 1.09;
+    breaks[3].mode = core::BondState::BrokenShear;
+    breaks[3].position = Vec3(0, 0, 0.35);
+    const BreakageCounts c = countBreaks(breaks, 1.0, 20.0, 2, z);
+    EXPECT_EQ(c.tension, 1);
+    EXPECT_EQ(c.shear, 2);
+    ASSERT_EQ(c.perCycle.size(), 2u);
+    EXPECT_EQ(c.perCycle[0][1], 1);
+    EXPECT_EQ(c.perCycle[1][0], 1);
+    EXPECT_EQ(c.perCycle[1][1], 1);
+    EXPECT_EQ(c.perZone[static_cast<int>(BreakZone::Crib)][1], 1);
+}
