@@ -14,7 +14,7 @@ here="$(cd "$(dirname "$0")" && pwd)"
 bin="$1" source="$2/tutorials/normal"
 [ -d "$source/stages/voidSleeper" ] || { echo "FAIL: $source has no voidSleeper stage (tutorial.normal runs first)"; exit 1; }
 work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+[ -n "${BDEM_KEEP_WORK:-}" ] && echo "work folder: $work" || trap 'rm -rf "$work"' EXIT
 mkdir -p "$work/case/stages"
 cp -r "$source/constant" "$source/system" "$work/case/"
 for s in generateGradation packBed placeSleeper voidSleeper; do cp -r "$source/stages/$s" "$work/case/stages/"; done
@@ -39,6 +39,9 @@ expect 1 "load.csv.*missing" -- "${cyclic[@]}" -set load.spectrum=table
 expect 1 "report.displacement" -- "$bin/pushLateral" -case . "${testPush[@]}" -set report.displacement=0.002
 expect 1 "push.rate" -- "$bin/pushLateral" -case . "${testPush[@]}" -set push.rate=-1
 [ "$(cat stages/*/stageInfo | md5sum)" = "$before" ] || fail "a refused run changed a stage"
+# an unstable run (a load that drives the sleeper through the bed) stops with the engine's diagnostic
+expect 2 "stopped at step" -- "${cyclic[@]}" -set load.amplitude=1e7
+[ -d stages/runCyclic ] && fail "an unstable run left a stages/runCyclic"
 
 # the uninterrupted reference
 "${cyclic[@]}" > log.reference 2>&1 || fail "the reference runCyclic failed: $(tail -5 log.reference)"
@@ -49,7 +52,7 @@ cp -r stages/runCyclic/snapshots reference/snapshots
 rm -rf stages/runCyclic postProcessing/runCyclic
 
 # killed at random moments, resumed until it finishes
-seconds=$(awk -v s=$RANDOM 'BEGIN { srand(s); printf "%.1f", 3 + 6 * rand() }')
+seconds=${BDEM_KILL_AFTER:-$(awk -v s=$RANDOM 'BEGIN { srand(s); printf "%.1f", 3 + 6 * rand() }')}
 "${cyclic[@]}" > log.killed 2>&1 &
 pid=$!
 sleep "$seconds"

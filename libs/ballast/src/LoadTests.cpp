@@ -198,7 +198,8 @@ std::vector<int> nearestClusters(const core::State& state, int sleeperClump, con
     for (std::size_t s = 0; s < state.radius.size(); ++s) {
         if (state.group[s] < 0 || (sleeperClump >= 0 && state.clump[s] == sleeperClump)) continue;
         const double m = std::pow(state.radius[s], 3); // one density: volume weights as mass
-        auto& c = centres[state.group[s]];
+        // Eigen vectors are not zeroed by default construction, so the entry starts explicitly at zero
+        auto& c = centres.try_emplace(state.group[s], Vec3::Zero(), 0.0).first->second;
         c.first += m * state.position[s];
         c.second += m;
     }

@@ -75,7 +75,8 @@ std::map<int, Vec3> groupCentroids(const core::State& s) {
     std::map<int, std::pair<Vec3, double>> sums;
     for (std::size_t k = 0; k < s.radius.size(); ++k) {
         if (s.clump[k] >= 0) continue;
-        auto& [moment, mass] = sums[s.group[k]];
+        // explicit zero: a default-constructed Eigen vector holds whatever the memory held
+        auto& [moment, mass] = sums.try_emplace(s.group[k], Vec3::Zero(), 0.0).first->second;
         moment += s.mass[k] * s.position[k];
         mass += s.mass[k];
     }
