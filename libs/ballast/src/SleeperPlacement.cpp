@@ -376,14 +376,15 @@ std::vector<VoidRegion> namedVoids(const std::string& caseName, double unsupport
     const double w = width > 0 ? width : hi.y() - lo.y();
     const double yc = 0.5 * (lo.y() + hi.y());
     std::vector<std::pair<double, double>> spans; // along x
+    const double xc = 0.5 * (lo.x() + hi.x()); // the sleeper's centre as it lies now, not the slice's
     if (caseName == "normal") {
     } else if (caseName == "endsHanging") {
         spans = {{lo.x(), lo.x() + 0.5 * unsupported}, {hi.x() - 0.5 * unsupported, hi.x()}};
     } else if (caseName == "middleHanging") {
-        spans = {{-0.5 * unsupported, 0.5 * unsupported}};
+        spans = {{xc - 0.5 * unsupported, xc + 0.5 * unsupported}};
     } else if (caseName == "endsAndMiddleHanging") {
         spans = {{lo.x(), lo.x() + 0.25 * unsupported},
-                 {-0.25 * unsupported, 0.25 * unsupported},
+                 {xc - 0.25 * unsupported, xc + 0.25 * unsupported},
                  {hi.x() - 0.25 * unsupported, hi.x()}};
     } else {
         std::string list;

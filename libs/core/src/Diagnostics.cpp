@@ -20,16 +20,21 @@ double orderedSum(std::size_t n, F&& f) {
 }
 } // namespace
 
-double Simulation::criticalTimeStep() {
-    ensureReady();
-    std::vector<double> sphereSum, clumpSum;
-    bodyEigenBounds(sphereSum, clumpSum);
+double Simulation::largestFreeBound(const std::vector<double>& sphereSum, const std::vector<double>& clumpSum) const {
     // a body with every degree of freedom prescribed has no mode of its own to go unstable
     double largest = 0;
     for (std::size_t s = 0; s < sphereSum.size(); ++s)
         if (clumpOf_[s] < 0 && dofs_[s] != FixAll) largest = std::max(largest, sphereSum[s]);
     for (std::size_t c = 0; c < clumpSum.size(); ++c)
         if (clumpDofs_[c] != FixAll) largest = std::max(largest, clumpSum[c]);
+    return largest;
+}
+
+double Simulation::criticalTimeStep() {
+    ensureReady();
+    std::vector<double> sphereSum, clumpSum;
+    bodyEigenBounds(sphereSum, clumpSum);
+    const double largest = largestFreeBound(sphereSum, clumpSum);
     return largest > 0 ? 2.0 / std::sqrt(largest) : INFINITY;
 }
 
@@ -39,11 +44,7 @@ double Simulation::scaleInertiaForStep(double factor) {
     removeInertiaScaling();
     std::vector<double> sphereSum, clumpSum;
     bodyEigenBounds(sphereSum, clumpSum);
-    double largest = 0;
-    for (std::size_t s = 0; s < sphereSum.size(); ++s)
-        if (clumpOf_[s] < 0 && dofs_[s] != FixAll) largest = std::max(largest, sphereSum[s]);
-    for (std::size_t c = 0; c < clumpSum.size(); ++c)
-        if (clumpDofs_[c] != FixAll) largest = std::max(largest, clumpSum[c]);
+    const double largest = largestFreeBound(sphereSum, clumpSum);
     if (!(largest > 0) || factor == 1.0) return 1.0;
     const double target = largest / (factor * factor);
     sphereScale_.assign(sphereSum.size(), 1.0);

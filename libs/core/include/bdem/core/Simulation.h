@@ -278,6 +278,8 @@ private:
     void ensureReady();
     /// Per body, the sum over its contacts and bonds of the bound on each one's largest eigenvalue.
     void bodyEigenBounds(std::vector<double>& sphereSum, std::vector<double>& clumpSum) const;
+    /// The largest of those bounds over the bodies that are not wholly prescribed.
+    double largestFreeBound(const std::vector<double>& sphereSum, const std::vector<double>& clumpSum) const;
     void refreshTimeStep();
     double singleContactTimeStep() const;
     void rebuildLaws();
