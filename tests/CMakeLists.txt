@@ -1,4 +1,6 @@
 include(GoogleTest)
+# every GoogleTest executable, so the sanitizer pass of Alltest can build just these
+add_custom_target(bdem_gtests)
 # bdem_add_gtest(name LABEL label SOURCES ...): one gtest executable, its tests registered with ctest.
 function(bdem_add_gtest name)
   cmake_parse_arguments(ARG "" "LABEL" "SOURCES;LIBS" ${ARGN})
@@ -7,6 +9,7 @@ function(bdem_add_gtest name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   bdem_set_warnings(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+  add_dependencies(bdem_gtests ${name})
 endfunction()
 add_subdirectory(unit)
 add_subdirectory(physics)
