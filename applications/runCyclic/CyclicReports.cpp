@@ -80,9 +80,7 @@ void writeCyclicReports(const fs::path& folder, const ballast::CyclicRecord& rec
     Log::instance().line(line);
 }
 
-void moveSnapshots(const fs::path& snapshots, const fs::path& stage, const ballast::CyclicRecord& record,
-                   const ballast::CyclicSettings& settings) {
-    (void)settings;
+void moveSnapshots(const fs::path& snapshots, const fs::path& stage, const ballast::CyclicRecord& record) {
     std::vector<std::pair<int, std::string>> found;
     for (const auto& entry : fs::directory_iterator(snapshots)) {
         const std::string name = entry.path().filename().string();

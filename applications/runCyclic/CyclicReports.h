@@ -12,6 +12,6 @@ void writeCyclicReports(const std::filesystem::path& folder, const ballast::Cycl
 
 /// Move the snapshot states into the stage and index them in snapshots.pvd (times from the record).
 void moveSnapshots(const std::filesystem::path& snapshots, const std::filesystem::path& stage,
-                   const ballast::CyclicRecord& record, const ballast::CyclicSettings& settings);
+                   const ballast::CyclicRecord& record);
 
 } // namespace bdem::apps

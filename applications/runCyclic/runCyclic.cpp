@@ -124,7 +124,6 @@ public:
 
     void snapshot(int cycle, const core::Simulation& sim) override {
         writeFolder(folder_ / "snapshots" / snapshotName(cycle), sim.saveState(), {});
-        snapshotCycles_.push_back(cycle);
     }
 
     void checkpoint(int cycle, const core::State& state, const ballast::CyclicRecord& record) override {
@@ -157,7 +156,6 @@ private:
 
     fs::path folder_;
     caseio::StateExtras extras_;
-    std::vector<int> snapshotCycles_;
 };
 
 void runCyclicLoad(tool::Context& ctx) {
@@ -196,7 +194,7 @@ void runCyclicLoad(tool::Context& ctx) {
     extras.numbers["cyclicSettings"] = {settings.frequency, static_cast<double>(settings.cycles)};
     caseio::writeState(stage.folder(), final, extras);
     apps::writeCyclicReports(ctx.caseDirectory().postProcessing("runCyclic"), record, settings, final, wallPerCycle);
-    apps::moveSnapshots(work.folder() / "snapshots", stage.folder(), record, settings);
+    apps::moveSnapshots(work.folder() / "snapshots", stage.folder(), record);
     auto& info = ctx.stageInfo();
     const auto& lastCycle = record.cycles.back();
     info.set("cycles", std::to_string(settings.cycles));
