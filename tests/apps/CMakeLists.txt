@@ -20,3 +20,8 @@ add_test(NAME apps.loadTests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loadTests.sh ${
                                      ${PROJECT_BINARY_DIR}/tutorialRuns)
 set_tests_properties(apps.loadTests PROPERTIES LABELS apps TIMEOUT 900 FIXTURES_REQUIRED tutorialBed
                                                RESOURCE_LOCK tutorialRuns PROCESSORS 2)
+
+add_test(NAME apps.extremes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/extremes.sh ${PROJECT_BINARY_DIR}/bin
+                                    ${PROJECT_BINARY_DIR}/tutorialRuns)
+set_tests_properties(apps.extremes PROPERTIES LABELS apps TIMEOUT 600 FIXTURES_REQUIRED tutorialBed
+                                              RESOURCE_LOCK tutorialRuns PROCESSORS 2)

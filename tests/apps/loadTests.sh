@@ -18,13 +18,12 @@ work=$(mktemp -d)
 mkdir -p "$work/case/stages"
 cp -r "$source/constant" "$source/system" "$work/case/"
 for s in generateGradation packBed placeSleeper voidSleeper; do cp -r "$source/stages/$s" "$work/case/stages/"; done
-cp "$2/tutorials/testSize" "$work/testSize"
 cd "$work/case" || exit 1
-. ../testSize
+test=(-set run.preset=test)
 . "$here/../support/expect.sh"
 
 # a short run: 3 cycles at 100 Hz, a checkpoint and a snapshot after every cycle
-cyclic=("$bin/runCyclic" -case . -threads 2 "${testBed[@]}" "${testCyclic[@]}" -set load.frequency=100
+cyclic=("$bin/runCyclic" -case . -threads 2 "${test[@]}" -set load.frequency=100
         -set load.cycles=3 -set output.samplesPerCycle=10)
 
 before=$(cat stages/*/stageInfo | md5sum)
@@ -36,8 +35,8 @@ printf 'time [s],force per fastener [N]\n0,0\n0.02,-100\n0.01,-50\n' > constant/
 expect 1 "load.csv: row 4.*increase strictly" -- "${cyclic[@]}" -set load.spectrum=table
 rm constant/load.csv
 expect 1 "load.csv.*missing" -- "${cyclic[@]}" -set load.spectrum=table
-expect 1 "report.displacement" -- "$bin/pushLateral" -case . "${testPush[@]}" -set report.displacement=0.002
-expect 1 "push.rate" -- "$bin/pushLateral" -case . "${testPush[@]}" -set push.rate=-1
+expect 1 "report.displacement" -- "$bin/pushLateral" -case . "${test[@]}" -set report.displacement=0.002
+expect 1 "push.rate" -- "$bin/pushLateral" -case . "${test[@]}" -set push.rate=-1
 [ "$(cat stages/*/stageInfo | md5sum)" = "$before" ] || fail "a refused run changed a stage"
 # an unstable run (a load that drives the sleeper through the bed) stops with the engine's diagnostic
 expect 2 "stopped at step" -- "${cyclic[@]}" -set load.amplitude=1e7
@@ -86,7 +85,7 @@ awk -F, -v f0=350 -v f=100 -v t0="$(awk -F, 'NR==2 {printf "%.17g", $1 - $2 / 10
        END { exit bad > 0 }' postProcessing/runCyclic/samples.csv || fail "the load column is not F0 (-1 - sin(2 pi f t - pi/2))"
 
 # breakage analysis counts the engine's break records as the run's per-mode counters do
-"$bin/analyseBreakage" -case . "${testBreakage[@]}" > log.analyseBreakage 2>&1 || fail "analyseBreakage failed"
+"$bin/analyseBreakage" -case . "${test[@]}" > log.analyseBreakage 2>&1 || fail "analyseBreakage failed"
 read -r tension shear < <(awk -F, 'END { print $7, $8 }' postProcessing/runCyclic/cycles.csv)
 [ "$(awk -F, 'NR == 2 { print $2 }' postProcessing/analyseBreakage/table2.csv)" = "$tension" ] || fail "tension breaks: analysis and run disagree"
 [ "$(awk -F, 'NR == 3 { print $2 }' postProcessing/analyseBreakage/table2.csv)" = "$shear" ] || fail "shear breaks: analysis and run disagree"
@@ -96,7 +95,7 @@ read -r tension shear < <(awk -F, 'END { print $7, $8 }' postProcessing/runCycli
 # 20 %. On this small bed a contact that starts hits with a force of about v sqrt(k m) (6 N at 6 mm/s
 # for a 20 g particle), as large as the resistance itself, so the check needs slow pushes: 0.4 mm at
 # 6.25 and 3.125 mm/s, reported at 0.2 mm (measured: 3.21 N and 2.79 N, 13 %; see doc/loadTests.md)
-push=("$bin/pushLateral" -case . -threads 2 -overwrite -set push.displacement=0.0004 -set report.displacement=0.0002
+push=("$bin/pushLateral" -case . -threads 2 -overwrite "${test[@]}" -set push.displacement=0.0004 -set report.displacement=0.0002
       -set report.window=0.0002 -set push.samples=40)
 "${push[@]}" -set push.rate=0.00625 > log.push 2>&1 || fail "pushLateral failed: $(tail -5 log.push)"
 awk -F, 'NR > 1 { d = $8; if (d < 0) d = -d; t = $3; if (t < 0) t = -t; if (d > 1e-9 * t + 1e-9) bad++ } END { exit bad > 0 }' \

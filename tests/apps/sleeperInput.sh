@@ -10,12 +10,11 @@ bin="$1" source="$2/tutorials/normal"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cp -r "$source" "$work/case"
-cp "$2/tutorials/testSize" "$work/testSize"
 cd "$work/case" || exit 1
-. ../testSize
+test=(-set run.preset=test)
 . "$here/../support/expect.sh"
 before=$(cat stages/*/stageInfo | md5sum)
-void=("$bin/voidSleeper" -case . -overwrite "${testBed[@]}" "${testVoid[@]}")
+void=("$bin/voidSleeper" -case . -overwrite "${test[@]}")
 expect 1 "void.case.*endsHanging" -- "${void[@]}" -set void.case=middle
 expect 1 "void.depth.*(0, inf)" -- "${void[@]}" -set void.depth=-0.02
 expect 1 "does not lie under the sleeper.*ends" -- "${void[@]}" -set void.case=custom -set "void.boxes=0.06 0.09 -0.01 0.01 -0.02 0"
@@ -34,7 +33,7 @@ OFF
 3 0 1 3
 3 0 3 2
 MESH
-place=("$bin/placeSleeper" -case . -overwrite "${testBed[@]}" "${testSleeper[@]}" "${testRelax[@]}")
+place=("$bin/placeSleeper" -case . -overwrite "${test[@]}")
 expect 1 "open.off.*not closed" -- "${place[@]}" -set sleeper.shape=mesh -set sleeper.mesh=open.off
 expect 1 "mesh file does not exist" -- "${place[@]}" -set sleeper.shape=mesh -set sleeper.mesh=none.stl
 expect 1 "centreLength" -- "${place[@]}" -set profile.centreLength=0.08

@@ -55,6 +55,17 @@ expect 1 "nearest in its dictionaries: 'section.topWidth'" -- "$bin/packBed" -ca
 printf 'sieve size [mm],passing [%%]\n22.4,50\n31.5,40\n63,100\n' > "$case/constant/bad.csv"
 expect 1 "cannot decrease" -- "${gg[@]}" -set curve.file=constant/bad.csv
 
+# presets: an unknown name lists the presets; a case's own preset with a typo names the preset, the
+# dictionary and the nearest key; a good one applies under the case's file and is recorded in the log
+expect 1 "preset 'tset'.*no such file.*quick" -- "${gg[@]}" -set run.preset=tset
+printf '[generateGradationDict]\nclusters.maxSphere = 9\n' > "$case/myPreset"
+expect 1 "preset './myPreset'.*\[generateGradationDict\]: unknown key 'clusters.maxSphere'; did you mean 'clusters.maxSpheres'" -- \
+  "${gg[@]}" -set run.preset=./myPreset
+printf '[generateGradationDict]\nclusters.minSpheres = 9\n[bedSection]\nsection.slope = 2\n' > "$case/myPreset"
+expect 0 "section.slope = 2   # from the preset" -- "${gg[@]}" -set run.preset=./myPreset -overwrite
+grep -q "^preset = ./myPreset" "$case/stages/generateGradation/stageInfo" || fail "stageInfo does not record the preset"
+rm -rf "$case/stages" "$case/postProcessing" "$case/myPreset"
+
 # the input stage of packBed is missing
 expect 1 "input stage 'generateGradation' is missing" -- "$bin/packBed" -case "$case" "${small[@]}"
 

@@ -13,5 +13,18 @@ for tool in generateGradation packBed placeSleeper voidSleeper runCyclic pushLat
     fi
   done
 done
-[ "$failures" = 0 ] && echo "etc/dictionaries match the declarations"
+# every key of every preset in etc/presets is a declared key of the dictionary its section names
+declared() { awk '/^\[/ { gsub(/[][ ]/, ""); section = $0; next } /^[A-Za-z]/ { sub(/[ =].*/, ""); print section "." $0 }' "$1"; }
+for preset in "$src"/etc/presets/*; do
+  awk '/^[[:space:]]*(#|$)/ { next } /^\[/ { gsub(/[][ ]/, ""); section = $0; next } { sub(/[[:space:]]*=.*/, ""); print section, $0 }' \
+    "$preset" > /tmp/presetKeys.$$
+  while read -r section key; do
+    if [ ! -f "$src/etc/dictionaries/$section" ] || ! declared "$src/etc/dictionaries/$section" | grep -qxF "$key"; then
+      echo "FAIL: $(basename "$preset"): [$section] $key is not a key of etc/dictionaries/$section"
+      failures=$((failures + 1))
+    fi
+  done < /tmp/presetKeys.$$
+  rm -f /tmp/presetKeys.$$
+done
+[ "$failures" = 0 ] && echo "etc/dictionaries match the declarations; every preset key is declared"
 exit "$failures"

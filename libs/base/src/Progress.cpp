@@ -5,6 +5,13 @@
 
 namespace bdem {
 
+namespace {
+double sphereStepsSoFar = 0; // the step loop runs on one thread; its inner loops are the parallel part
+} // namespace
+
+void addSphereSteps(double sphereSteps) { sphereStepsSoFar += sphereSteps; }
+double sphereStepsDone() { return sphereStepsSoFar; }
+
 std::string formatDuration(double seconds) {
     char text[64];
     if (!std::isfinite(seconds) || seconds < 0) return "?";

@@ -215,17 +215,92 @@ Dictionary Dictionary::defaults(const Schema& schema) {
     return d;
 }
 
+Preset Preset::read(const std::filesystem::path& path, const std::string& name,
+                    const std::vector<std::string>& knownDictionaries) {
+    Preset preset;
+    preset.name_ = name;
+    preset.path_ = path;
+    const std::string where = "preset '" + name + "' (" + path.string() + ")";
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        std::string names;
+        if (path.has_parent_path() && std::filesystem::is_directory(path.parent_path()))
+            for (const auto& entry : std::filesystem::directory_iterator(path.parent_path()))
+                if (entry.is_regular_file()) names += " " + entry.path().filename().string();
+        throw InputError(where + ": no such file" + (names.empty() ? "" : "; the presets there are:" + names));
+    }
+    std::stringstream buffer;
+    buffer << in.rdbuf();
+    preset.hash_ = hashBytes(buffer.str());
+    std::istringstream lines(buffer.str());
+    std::string line, section;
+    int number = 0;
+    while (std::getline(lines, line)) {
+        ++number;
+        const std::string text = trim(line.substr(0, line.find('#')));
+        if (text.empty()) continue;
+        const std::string at = where + " line " + std::to_string(number);
+        if (text.front() == '[') {
+            if (text.back() != ']') throw InputError(at + ": '" + text + "' is not a [dictionary] header");
+            section = trim(text.substr(1, text.size() - 2));
+            if (std::find(knownDictionaries.begin(), knownDictionaries.end(), section) == knownDictionaries.end()) {
+                std::string nearest, names;
+                std::size_t best = SIZE_MAX;
+                for (const std::string& known : knownDictionaries) {
+                    names += " " + known;
+                    if (editDistance(section, known) < best) best = editDistance(section, known), nearest = known;
+                }
+                throw InputError(at + ": '[" + section + "]' names no dictionary" +
+                                 (nearest.empty() ? "" : "; did you mean '[" + nearest + "]'?") + " (dictionaries:" +
+                                 names + ")");
+            }
+            if (section == "controlDict")
+                throw InputError(at + ": a preset cannot set system/controlDict, which is where a case selects it");
+            continue;
+        }
+        if (section.empty()) throw InputError(at + ": a key before the first [dictionary] header");
+        auto [key, value] = splitOverride(text, at);
+        for (const auto& [seen, ignored] : preset.sections_[section])
+            if (seen == key) throw InputError(at + ": key '" + key + "' of [" + section + "] is given twice");
+        preset.sections_[section].emplace_back(key, value);
+    }
+    return preset;
+}
+
+const std::vector<std::pair<std::string, std::string>>& Preset::valuesFor(const std::string& dictionaryFile) const {
+    static const std::vector<std::pair<std::string, std::string>> none;
+    const auto it = sections_.find(std::filesystem::path(dictionaryFile).filename().string());
+    return it == sections_.end() ? none : it->second;
+}
+
 Dictionary Dictionary::read(const Schema& schema, const std::filesystem::path& caseDir,
-                            const std::vector<std::string>& overrides, bool optional) {
+                            const std::vector<std::string>& overrides, bool optional, const Preset* preset) {
     Dictionary d = defaults(schema);
+    std::string presetText;
+    if (preset) {
+        for (const auto& [name, raw] : preset->valuesFor(schema.file())) {
+            const std::string where = "preset '" + preset->name() + "' (" + preset->path().string() + ") [" +
+                                      std::filesystem::path(schema.file()).filename().string() + "]";
+            const Key* key = schema.find(name);
+            if (!key) {
+                const std::string suggestion = schema.nearest(name);
+                throw InputError(where + ": unknown key '" + name + "'" +
+                                 (suggestion.empty() ? "" : "; did you mean '" + suggestion + "'?") + " (keys of " +
+                                 schema.file() + ": the tool's -printDict)");
+            }
+            d.assign(*key, raw, where, "preset");
+            presetText += name + "=" + raw + "\n";
+        }
+    }
     const std::filesystem::path path = caseDir / schema.file();
     const std::string where = schema.file();
     std::ifstream in(path, std::ios::binary);
+    if (!presetText.empty()) d.hash_ = hashBytes("preset " + preset->name() + "\n" + presetText);
     if (in) {
         std::stringstream buffer;
         buffer << in.rdbuf();
         const std::string bytes = buffer.str();
-        d.hash_ = hashBytes(bytes);
+        d.hash_ = hashBytes(presetText.empty() ? bytes : bytes + "\npreset " + preset->name() + "\n" + presetText);
         po::options_description description;
         for (const Key& key : schema.keys()) description.add_options()(key.name.c_str(), po::value<std::string>());
         std::istringstream stream(bytes);
@@ -287,6 +362,7 @@ std::string Dictionary::effectiveSettings() const {
         out << "    " << key.name << " = " << v.raw;
         if (v.origin == "default") out << "   # default";
         else if (v.origin == "-set") out << "   # from -set";
+        else if (v.origin == "preset") out << "   # from the preset";
         out << "\n";
     }
     return out.str();

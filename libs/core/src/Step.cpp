@@ -3,6 +3,7 @@
 // argument.
 #include "Geometry.h"
 #include "bdem/base/Error.h"
+#include "bdem/base/Progress.h"
 #include "bdem/core/Simulation.h"
 
 #include <omp.h>
@@ -484,6 +485,7 @@ void Simulation::step(std::int64_t count) {
         checkGuardsAfterStep();
         if (energyOn && steps_ % settings_.guardInterval == 0) checkEnergyGuard();
     }
+    addSphereSteps(static_cast<double>(count) * static_cast<double>(radius_.size()));
 }
 
 } // namespace bdem::core

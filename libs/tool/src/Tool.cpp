@@ -9,8 +9,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
+#include <iomanip>
+#include <optional>
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -26,7 +30,10 @@ const config::Schema& controlDictSchema() {
                   "seed of every random choice (particle sizes, shapes, placement) [-]")
             .integer("run.threads", 1, config::closed(0, 1024),
                      "threads per tool; 0 uses every core; results do not depend on it [-]")
-            .real("run.progressInterval", 5.0, config::positive(), "wall time between progress lines [s]");
+            .real("run.progressInterval", 5.0, config::positive(), "wall time between progress lines [s]")
+            .text("run.preset", "none",
+                  "fidelity preset: a file of etc/presets (quick, engineering, paper, test), a path relative to the "
+                  "case, or none; the case's own dictionaries override it [-]");
         return s;
     }();
     return schema;
@@ -47,6 +54,11 @@ const config::Dictionary& Context::dictionary(const std::string& file) const {
     return it->second;
 }
 
+std::filesystem::path etcDirectory() {
+    if (const char* dir = std::getenv("BDEM_DIR"); dir && *dir) return std::filesystem::path(dir) / "etc";
+    return BDEM_SOURCE_ETC;
+}
+
 double Context::progressInterval() const { return control().real("run.progressInterval"); }
 
 void Context::requireInput() const { case_->requireStage(input_, spec_.name); }
@@ -63,6 +75,25 @@ void printFramed(const std::string& tool, const std::string& kind, const std::st
     std::cout.flush();
     std::cerr << out.str();
     std::cerr.flush();
+}
+
+// The dictionaries a preset may name: the generated defaults in etc/dictionaries, one per dictionary file.
+std::vector<std::string> knownDictionaryFiles() {
+    std::vector<std::string> names;
+    const std::filesystem::path folder = etcDirectory() / "dictionaries";
+    if (std::filesystem::is_directory(folder))
+        for (const auto& entry : std::filesystem::directory_iterator(folder))
+            if (entry.is_regular_file() && entry.path().filename() != "update") names.push_back(entry.path().filename());
+    std::sort(names.begin(), names.end());
+    return names;
+}
+
+std::optional<config::Preset> readPreset(const config::Dictionary& control, const std::filesystem::path& caseDir) {
+    const std::string& name = control.text("run.preset");
+    if (name == "none" || name.empty()) return std::nullopt;
+    const std::filesystem::path path =
+        name.find('/') == std::string::npos ? etcDirectory() / "presets" / name : caseDir / name;
+    return config::Preset::read(path, name, knownDictionaryFiles());
 }
 
 std::string hostName() {
@@ -180,8 +211,19 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
             }
         }
         log.line("Effective settings:");
+        std::optional<config::Preset> preset;
         for (const config::Schema* s : schemas) {
-            auto d = config::Dictionary::read(*s, context.case_->root(), overrides, s == &controlDictSchema());
+            const bool isControl = s == &controlDictSchema();
+            auto d = config::Dictionary::read(*s, context.case_->root(), overrides, isControl,
+                                              preset ? &*preset : nullptr);
+            if (isControl) {
+                preset = readPreset(d, context.case_->root());
+                if (preset) {
+                    log.line("  preset '" + preset->name() + "': " + preset->path().string());
+                    context.info_.set("preset", preset->name() + " (" + preset->path().string() + ", hash " +
+                                                    preset->hash() + ")");
+                }
+            }
             log.line(d.effectiveSettings());
             context.info_.set("dictionary " + s->file(), d.fileHash());
             context.dictionaries_.emplace(s->file(), std::move(d));
@@ -210,7 +252,10 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
 
         job(context);
 
-        log.line("\n" + spec.name + " finished in " + formatDuration(clock.seconds()) + " wall time");
+        std::ostringstream cost;
+        cost << " (" << std::fixed << std::setprecision(1) << clock.seconds() << " s), " << std::defaultfloat
+             << std::setprecision(4) << sphereStepsDone() << " sphere-steps";
+        log.line("\n" + spec.name + " finished in " + formatDuration(clock.seconds()) + " wall time" + cost.str());
         log.line("End");
         return 0;
     } catch (const OverwriteRefused& e) {

@@ -125,3 +125,66 @@ TEST(Dictionary, MalformedOverride) {
     EXPECT_THROW(splitOverride("=3", "-set"), InputError);
     EXPECT_EQ(splitOverride(" a.b = 3 ", "-set").second, "3");
 }
+
+namespace {
+fs::path writePreset(const TempCase& c, const std::string& text) {
+    const fs::path path = c.root / "myPreset";
+    std::ofstream(path) << text;
+    return path;
+}
+const std::vector<std::string> presetDictionaries = {"controlDict", "exampleDict", "otherDict"};
+} // namespace
+
+TEST(Preset, SitsBetweenTheDefaultsAndTheCaseFile) {
+    const Schema schema = exampleSchema();
+    TempCase c;
+    const Preset preset = Preset::read(writePreset(c, "# a preset\n[exampleDict]\nrain.dropHeight = 0.3\n"
+                                                      "rain.particles = 11\n[otherDict]\nx.y = 1\n"),
+                                       "mine", presetDictionaries);
+    c.write("[rain]\nparticles = 5\n");
+    const Dictionary d = Dictionary::read(schema, c.root, {"output.name=over"}, false, &preset);
+    EXPECT_DOUBLE_EQ(d.real("rain.dropHeight"), 0.3); // the preset over the default
+    EXPECT_EQ(d.origin("rain.dropHeight"), "preset");
+    EXPECT_EQ(d.integer("rain.particles"), 5); // the case's file over the preset
+    EXPECT_EQ(d.origin("rain.particles"), "file");
+    EXPECT_EQ(d.text("output.name"), "over");
+    EXPECT_NE(d.effectiveSettings().find("rain.dropHeight = 0.3   # from the preset"), std::string::npos);
+    // a changed preset changes the dictionary's hash, as a changed file does (checkpoints compare it)
+    const Dictionary without = Dictionary::read(schema, c.root, {}, false);
+    EXPECT_NE(d.fileHash(), without.fileHash());
+    // -set over the preset
+    EXPECT_DOUBLE_EQ(Dictionary::read(schema, c.root, {"rain.dropHeight=0.9"}, false, &preset).real("rain.dropHeight"),
+                     0.9);
+}
+
+TEST(Preset, ValuesAreCheckedLikeTheFile) {
+    const Schema schema = exampleSchema();
+    TempCase c;
+    c.write("");
+    const Preset typo = Preset::read(writePreset(c, "[exampleDict]\nrain.dropHieght = 0.3\n"), "mine", presetDictionaries);
+    std::string m = messageOf([&] { Dictionary::read(schema, c.root, {}, false, &typo); });
+    EXPECT_NE(m.find("preset 'mine'"), std::string::npos) << m;
+    EXPECT_NE(m.find("[exampleDict]"), std::string::npos) << m;
+    EXPECT_NE(m.find("did you mean 'rain.dropHeight'"), std::string::npos) << m;
+    const Preset negative = Preset::read(writePreset(c, "[exampleDict]\nrain.dropHeight = -1\n"), "mine", presetDictionaries);
+    m = messageOf([&] { Dictionary::read(schema, c.root, {}, false, &negative); });
+    EXPECT_NE(m.find("rain.dropHeight"), std::string::npos) << m;
+    EXPECT_NE(m.find("(0, inf)"), std::string::npos) << m;
+}
+
+TEST(Preset, MalformedPresetsAreRefusedWithTheLine) {
+    TempCase c;
+    std::string m = messageOf([&] { Preset::read(writePreset(c, "[exampelDict]\na.b = 1\n"), "p", presetDictionaries); });
+    EXPECT_NE(m.find("line 1"), std::string::npos) << m;
+    EXPECT_NE(m.find("did you mean '[exampleDict]'"), std::string::npos) << m;
+    m = messageOf([&] { Preset::read(writePreset(c, "a.b = 1\n"), "p", presetDictionaries); });
+    EXPECT_NE(m.find("before the first"), std::string::npos) << m;
+    m = messageOf([&] { Preset::read(writePreset(c, "[exampleDict]\n\na.b = 1\na.b = 2\n"), "p", presetDictionaries); });
+    EXPECT_NE(m.find("line 4"), std::string::npos) << m;
+    EXPECT_NE(m.find("twice"), std::string::npos) << m;
+    m = messageOf([&] { Preset::read(writePreset(c, "[controlDict]\nrun.seed = 2\n"), "p", presetDictionaries); });
+    EXPECT_NE(m.find("cannot set system/controlDict"), std::string::npos) << m;
+    m = messageOf([&] { Preset::read(c.root / "absent", "absent", presetDictionaries); });
+    EXPECT_NE(m.find("no such file"), std::string::npos) << m;
+    EXPECT_NE(m.find("myPreset"), std::string::npos) << m; // lists the presets beside it
+}

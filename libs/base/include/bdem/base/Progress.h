@@ -27,6 +27,12 @@ private:
     Stopwatch clock_;
 };
 
+/// The simulation work this process has done, in sphere-steps (spheres x steps, summed over every
+/// simulation): the machine-independent cost of a run that the fidelity study compares. The engine adds
+/// to it; the tool runtime prints it at the end of the log.
+void addSphereSteps(double sphereSteps);
+double sphereStepsDone();
+
 /// "1 h 02 min", "3 min 12 s", "14.2 s".
 std::string formatDuration(double seconds);
 

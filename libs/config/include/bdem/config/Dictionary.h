@@ -68,13 +68,42 @@ private:
     std::vector<Key> keys_;
 };
 
+/// A fidelity preset: a plain set of keys per dictionary, in an INI file whose sections name the
+/// dictionaries by their file name without folder (`[runCyclicDict]`, `[bedSection]`) and whose keys are
+/// the dictionaries' own "section.key" names. A preset sits between the defaults and the case's files:
+/// defaults < preset < the case's dictionary file < -set.
+class Preset {
+public:
+    /// Read `path`. A section must be one of `knownDictionaries` (file names without folder); the keys of
+    /// a section are checked when a tool reads that dictionary (Dictionary::read), because only the tool
+    /// holds the declaration. Throws InputError naming the file, the section or line and what is allowed.
+    static Preset read(const std::filesystem::path& path, const std::string& name,
+                       const std::vector<std::string>& knownDictionaries);
+
+    const std::string& name() const { return name_; }
+    const std::filesystem::path& path() const { return path_; }
+    /// "section.key" -> value of the dictionary `dictionaryFile` ("system/runCyclicDict"); empty when the
+    /// preset leaves it alone.
+    const std::vector<std::pair<std::string, std::string>>& valuesFor(const std::string& dictionaryFile) const;
+    /// Hash of the preset file's bytes (recorded in stageInfo).
+    const std::string& hash() const { return hash_; }
+
+private:
+    std::string name_, hash_ = "none";
+    std::filesystem::path path_;
+    std::map<std::string, std::vector<std::pair<std::string, std::string>>> sections_;
+};
+
 /// Validated values of one dictionary: the file's values over the defaults, then overrides.
 class Dictionary {
 public:
     /// Read `caseDir / schema.file()`. A missing file is an error unless `optional` (then all defaults).
-    /// Overrides are "section.key=value" strings that apply after the file (from -set).
+    /// Overrides are "section.key=value" strings that apply after the file (from -set). A preset's values
+    /// for this dictionary apply before the file; they also enter fileHash(), so a checkpoint notices a
+    /// changed preset as it notices a changed file.
     static Dictionary read(const Schema& schema, const std::filesystem::path& caseDir,
-                           const std::vector<std::string>& overrides = {}, bool optional = false);
+                           const std::vector<std::string>& overrides = {}, bool optional = false,
+                           const Preset* preset = nullptr);
     /// Defaults only (tests, -printDict).
     static Dictionary defaults(const Schema& schema);
 
@@ -82,7 +111,7 @@ public:
     long integer(const std::string& name) const;
     const std::string& text(const std::string& name) const;
     bool flag(const std::string& name) const;
-    /// Where a value came from: "default", "file" or "-set".
+    /// Where a value came from: "default", "preset", "file" or "-set".
     const std::string& origin(const std::string& name) const;
     /// "section.key = value   # default" lines, for the log.
     std::string effectiveSettings() const;

@@ -64,6 +64,10 @@ private:
 /// exceptions to exit codes. Returns the exit code for main.
 int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Context&)>& job);
 
+/// The etc/ folder of the BallastDEM tree: $BDEM_DIR/etc when set (etc/bashrc sets it), else the source
+/// tree the tools were built from. Presets live in etc/presets.
+std::filesystem::path etcDirectory();
+
 /// "0.1.0 (git abc1234)".
 std::string versionText();
 
