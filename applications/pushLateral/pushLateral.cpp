@@ -25,6 +25,8 @@ const config::Schema& pushLateralDict() {
             .choice("push.vertical", "free", {"free", "held"}, "vertical motion of the sleeper during the push")
             .real("push.damping", 0.7, halfOpen(0, 1), "local damping (quasi-static) [-]")
             .integer("push.samples", 200, closed(10, 1e6), "resistance samples over the push [-]")
+            .choice("push.particles", "bonded", {"bonded", "rigid"},
+                    "ballast particles as bonded clusters (bonds can break) or as rigid clumps (cheaper; no breakage)")
             .real("run.timeStepSafety", 0.5, openRange(0, 1), "time step as a fraction of the critical one [-]")
             .real("report.displacement", 0.002, positive(), "displacement at which the resistance is reported [m]")
             .real("report.window", 0.0004, positive(),
@@ -42,6 +44,7 @@ ballast::LateralSettings readSettings(tool::Context& ctx) {
     s.verticalFree = d.text("push.vertical") == "free";
     s.damping = d.real("push.damping");
     s.samples = static_cast<int>(d.integer("push.samples"));
+    s.rigidParticles = d.text("push.particles") == "rigid";
     s.timeStepSafety = d.real("run.timeStepSafety");
     s.reportAt = d.real("report.displacement");
     s.reportWindow = d.real("report.window");

@@ -7,7 +7,8 @@
 #     during a checkpoint or snapshot write leaves) ends bit-identical to an uninterrupted run;
 #   - the applied load in samples.csv is the formula's; analyseBreakage counts what the engine's
 #     per-mode counters say (the quasi-static floor balance is tests/unit/ballast/LoadTestsTest.cpp);
-#   - the lateral resistance parts sum to the push force, and halving the rate moves it by less than 20 %.
+#   - the lateral resistance parts sum to the push force, and halving the rate moves it by less than 20 %;
+#   - a push with rigid particles writes the clusters back unchanged.
 # Usage: loadTests.sh BIN_DIR WORK_DIR
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -106,5 +107,13 @@ slow=$(awk -F, 'NR == 2 { print $2 }' postProcessing/pushLateral/summary.csv)
 echo "resistance at 0.2 mm: $fast N at 6.25 mm/s, $slow N at 3.125 mm/s"
 awk -v a="$fast" -v b="$slow" 'BEGIN { d = (a - b) / b; if (d < 0) d = -d; exit !(d < 0.2) }' ||
   fail "halving the push rate changed the resistance by 20 % or more ($fast N against $slow N)"
+# rigid particles for the push (breakage not measured): the clusters come back in the written state,
+# with every bond as it was, and the face split still sums to the push force
+"${push[@]}" -set push.rate=0.05 -set push.particles=rigid > log.pushRigid 2>&1 || fail "the rigid push failed: $(tail -5 log.pushRigid)"
+grep -q "pushed as rigid bodies" log.pushRigid || fail "the rigid push did not convert the particles"
+[ "$("$bin/checkStage" stages/pushLateral | head -1)" = "$("$bin/checkStage" stages/voidSleeper | head -1)" ] ||
+  fail "the rigid push changed the spheres, bonds or clumps of the state it wrote"
+awk -F, 'NR > 1 { d = $8; if (d < 0) d = -d; t = $3; if (t < 0) t = -t; if (d > 1e-9 * t + 1e-9) bad++ } END { exit bad > 0 }' \
+  postProcessing/pushLateral/resistance.csv || fail "the rigid push's parts do not sum to the push force"
 [ "$failures" = 0 ] && echo "load tests: all checks passed"
 exit "$failures"

@@ -1,5 +1,7 @@
 #include "bdem/ballast/LoadTests.h"
 
+#include "PackingSteps.h"
+
 #include "bdem/base/Error.h"
 #include "bdem/base/Log.h"
 #include "bdem/base/Progress.h"
@@ -10,6 +12,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 namespace bdem::ballast {
@@ -403,8 +406,14 @@ core::State runCyclic(const core::State& state, const SleeperRecord& sleeper, co
 // ---- the lateral push ---------------------------------------------------------------------------------------
 
 LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper, const LateralSettings& settings) {
+    // existing clumps keep their indices in the rigid form, so the sleeper record stays valid
+    std::optional<RigidForm> rigid;
+    if (settings.rigidParticles) {
+        rigid = clustersToClumps(state);
+        Log::instance().line("push: " + std::to_string(rigid->rigid) + " ballast particles pushed as rigid bodies");
+    }
     core::Simulation sim;
-    sim.loadState(state);
+    sim.loadState(rigid ? rigid->state : state);
     core::Settings e = sim.settings();
     e.localDamping = settings.damping;
     e.threads = settings.threads;
@@ -465,7 +474,7 @@ LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper
     for (double* v : {&mean.displacement, &mean.verticalDisplacement, &mean.total, &mean.base, &mean.crib, &mean.shoulder, &mean.top})
         *v /= n;
     result.steps = sim.stepCount() - static_cast<std::int64_t>(firstStep);
-    result.state = sim.saveState();
+    result.state = rigid ? clumpsBackToClusters(sim.saveState(), *rigid) : sim.saveState();
     return result;
 }
 

@@ -120,6 +120,10 @@ struct LateralSettings {
     bool verticalFree = true;
     double timeStepSafety = 0.5;
     int samples = 200; ///< over the final displacement
+    /// The ballast particles as rigid clumps during the push (their bonds dormant, so none breaks): a
+    /// particle is one body instead of one per sphere and the bond modes no longer limit the step. For
+    /// pushes where breakage is not measured; the written state has the clusters back.
+    bool rigidParticles = false;
     int threads = 1;
     double progressInterval = 5.0;
 };
