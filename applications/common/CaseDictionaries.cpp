@@ -30,15 +30,17 @@ const Schema& materialsSchema() {
 
 const Schema& bedSectionSchema() {
     static const Schema schema = [] {
+        // The upper bounds are far beyond any track (100 m wide, 10 m deep) and keep the packing's cell
+        // arithmetic finite: a width of 1e308 would overflow the integer cell indices before any check.
         Schema s("constant/bedSection", "ballast bed cross-section (x along the sleeper, z up, formation at z = 0)");
-        s.real("section.topWidth", 3.6, positive(), "bed top width, measured at the crib level [m]")
-            .real("section.thickness", 0.35, positive(), "ballast thickness under the sleeper base [m]")
-            .real("section.slope", 1.75, nonNegative(), "side slope, horizontal run per unit rise (1:1.75) [-]")
-            .real("section.shoulderHeap", 0.15, nonNegative(), "shoulder heaped above the crib level [m]")
-            .real("section.cribHeight", 0.185, nonNegative(),
+        s.real("section.topWidth", 3.6, openRange(0, 100), "bed top width, measured at the crib level [m]")
+            .real("section.thickness", 0.35, openRange(0, 10), "ballast thickness under the sleeper base [m]")
+            .real("section.slope", 1.75, closed(0, 100), "side slope, horizontal run per unit rise (1:1.75) [-]")
+            .real("section.shoulderHeap", 0.15, closed(0, 10), "shoulder heaped above the crib level [m]")
+            .real("section.cribHeight", 0.185, closed(0, 10),
                   "crib surface above the sleeper base: the sleeper's height at its centre [m]")
-            .real("section.shoulderStart", 1.3, positive(), "|x| where the shoulder heap begins: the sleeper end [m]")
-            .real("section.modelLength", 0.6, positive(), "model length along the track: one sleeper spacing [m]");
+            .real("section.shoulderStart", 1.3, openRange(0, 50), "|x| where the shoulder heap begins: the sleeper end [m]")
+            .real("section.modelLength", 0.6, openRange(0, 100), "model length along the track: one sleeper spacing [m]");
         return s;
     }();
     return schema;
@@ -46,8 +48,9 @@ const Schema& bedSectionSchema() {
 
 ballast::MaterialSet readMaterials(const Dictionary& d) {
     ballast::MaterialSet m;
-    m.convention = d.text("contact.stiffnessConvention") == "perContact" ? core::StiffnessConvention::PerContact
-                                                                         : core::StiffnessConvention::PerBallSeries;
+    m.convention = d.choice<core::StiffnessConvention>("contact.stiffnessConvention",
+                                                       {{"perContact", core::StiffnessConvention::PerContact},
+                                                        {"perBallSeries", core::StiffnessConvention::PerBallSeries}});
     m.ballast.normalStiffness = d.real("ballast.normalStiffness");
     m.ballast.shearStiffness = d.real("ballast.shearStiffness");
     m.ballast.friction = d.real("ballast.friction");
@@ -95,7 +98,7 @@ void addRelaxationKeys(Schema& s) {
 
 ballast::RelaxSettings readRelaxation(const Dictionary& d, int threads, double progressInterval) {
     ballast::RelaxSettings r;
-    r.rigid = d.text("relax.particles") == "rigid";
+    r.rigid = d.choice<bool>("relax.particles", {{"rigid", true}, {"bonded", false}});
     r.timeStepSafety = d.real("run.timeStepSafety");
     r.checkInterval = static_cast<int>(d.integer("run.checkInterval"));
     r.kineticDecay = d.real("run.kineticDecay");

@@ -102,7 +102,7 @@ void generate(tool::Context& ctx) {
         throw InputError("system/generateGradationDict", "clusters.smallestSize", formatNumber(rule.smallestSize),
                          "(0, " + formatNumber(curve.size.front()) + "): below the first sieve");
 
-    const double volume = dict.text("amount.basis") == "solidVolume"
+    const double volume = dict.choice<bool>("amount.basis", {{"solidVolume", true}, {"bedSection", false}})
                               ? dict.real("amount.solidVolume")
                               : 2 * section.halfWidthAtFormation() * section.size().thickness *
                                     section.size().modelLength * (1 - dict.real("amount.porosity")) *

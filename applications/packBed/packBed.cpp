@@ -65,10 +65,10 @@ ballast::PackingSettings readSettings(const config::Dictionary& d, int threads, 
     s.rainDamping = d.real("rain.damping");
     s.rainRatio = d.real("rain.ratio");
     s.rainMaxTime = d.real("rain.maxTime");
-    const std::string control = d.text("compaction.control");
-    s.compaction = control == "force"          ? ballast::CompactionControl::Force
-                   : control == "displacement" ? ballast::CompactionControl::Displacement
-                                               : ballast::CompactionControl::None;
+    s.compaction = d.choice<ballast::CompactionControl>("compaction.control",
+                                                        {{"force", ballast::CompactionControl::Force},
+                                                         {"displacement", ballast::CompactionControl::Displacement},
+                                                         {"none", ballast::CompactionControl::None}});
     s.compactionPressure = d.real("compaction.pressure");
     s.compactionLevel = d.real("compaction.level");
     s.compactionSpeed = d.real("compaction.speed");
@@ -123,7 +123,8 @@ void writeReport(tool::Context& ctx, const ballast::PackingResult& result, const
 void pack(tool::Context& ctx) {
     const ballast::MaterialSet materials = apps::readMaterials(ctx.dictionary("constant/materials"));
     const geometry::BedSection section(apps::readBedSection(ctx.dictionary("constant/bedSection")), "constant/bedSection");
-    const auto settings = readSettings(ctx.dictionary("system/packBedDict"), ctx.threads(), ctx.progressInterval());
+    auto settings = readSettings(ctx.dictionary("system/packBedDict"), ctx.threads(), ctx.progressInterval());
+    settings.gravity = ctx.control().real("run.gravity");
 
     caseio::StateExtras input;
     const core::State templatesState = caseio::readState(ctx.caseDirectory().stage(ctx.inputStage()), &input);

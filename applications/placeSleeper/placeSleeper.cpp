@@ -101,7 +101,7 @@ std::vector<core::Vec3> parsePoints(const std::string& text, const std::string& 
 std::pair<geometry::Solid, std::vector<core::Vec3>> readSleeper(tool::Context& ctx) {
     const config::Dictionary& d = ctx.dictionary("constant/sleeper");
     const ballast::SleeperProfile profile = readProfile(d);
-    if (d.text("sleeper.shape") == "profile")
+    if (d.choice<bool>("sleeper.shape", {{"profile", true}, {"mesh", false}}))
         return {ballast::sleeperSolid(profile, "constant/sleeper"), ballast::fastenerPoints(profile)};
     const std::string file = d.text("sleeper.mesh");
     if (file.empty()) throw InputError("constant/sleeper: sleeper.shape is 'mesh' but sleeper.mesh names no file");
@@ -118,14 +118,15 @@ ballast::SleeperPlacementSettings readSettings(const config::Dictionary& d, int 
     ballast::SleeperPlacementSettings s;
     s.sphereRadius = d.real("sleeper.sphereRadius");
     s.sphereSpacing = d.real("sleeper.sphereSpacing");
-    s.removal = d.text("removal.rule") == "anySphere" ? ballast::RemovalRule::AnySphere : ballast::RemovalRule::Centroid;
+    s.removal = d.choice<ballast::RemovalRule>(
+        "removal.rule", {{"anySphere", ballast::RemovalRule::AnySphere}, {"centroid", ballast::RemovalRule::Centroid}});
     s.removalTolerance = d.real("removal.tolerance");
     s.densityScale = d.real("fill.densityScale");
     s.overfill = d.real("fill.overfill");
     s.fillDamping = d.real("fill.damping");
     s.fillRatio = d.real("fill.ratio");
     s.fillMaxTime = d.real("fill.maxTime");
-    s.sleeperFree = d.text("relax.sleeper") == "free";
+    s.sleeperFree = d.choice<bool>("relax.sleeper", {{"free", true}, {"held", false}});
     s.relax = apps::readRelaxation(d, threads, progress);
     return s;
 }

@@ -41,10 +41,10 @@ ballast::LateralSettings readSettings(tool::Context& ctx) {
     ballast::LateralSettings s;
     s.rate = d.real("push.rate");
     s.finalDisplacement = d.real("push.displacement");
-    s.verticalFree = d.text("push.vertical") == "free";
+    s.verticalFree = d.choice<bool>("push.vertical", {{"free", true}, {"held", false}});
     s.damping = d.real("push.damping");
     s.samples = static_cast<int>(d.integer("push.samples"));
-    s.rigidParticles = d.text("push.particles") == "rigid";
+    s.rigidParticles = d.choice<bool>("push.particles", {{"rigid", true}, {"bonded", false}});
     s.timeStepSafety = d.real("run.timeStepSafety");
     s.reportAt = d.real("report.displacement");
     s.reportWindow = d.real("report.window");

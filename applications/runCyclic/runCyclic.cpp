@@ -12,6 +12,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 using namespace bdem;
@@ -65,8 +66,9 @@ ballast::CyclicSettings readSettings(tool::Context& ctx, const geometry::BedSect
     ballast::CyclicSettings s;
     s.frequency = d.real("load.frequency");
     s.cycles = static_cast<int>(d.integer("load.cycles"));
-    const double perFastener = d.real("load.amplitude") / (d.text("load.amplitudePer") == "sleeper" ? 4.0 : 1.0);
-    if (d.text("load.spectrum") == "table") {
+    const double perFastener =
+        d.real("load.amplitude") / d.choice<double>("load.amplitudePer", {{"sleeper", 4.0}, {"fastener", 1.0}});
+    if (d.choice<bool>("load.spectrum", {{"table", true}, {"formula", false}})) {
         const fs::path file = ctx.caseDirectory().root() / "constant" / "load.csv";
         std::ifstream in(file);
         if (!in) throw InputError("constant/load.csv: the load table is missing (load.spectrum = table in system/runCyclicDict)");
@@ -99,10 +101,10 @@ class WorkFolder : public ballast::CyclicOutput {
 public:
     WorkFolder(fs::path folder, caseio::StateExtras extras) : folder_(std::move(folder)), extras_(std::move(extras)) {}
 
-    void startAfresh(const std::string& dictionaryHash) {
+    void startAfresh(const std::string& identity) {
         fs::remove_all(folder_);
         fs::create_directories(folder_ / "snapshots");
-        caseio::writeFileAtomically(folder_ / "dictionaryHash", dictionaryHash + "\n");
+        caseio::writeFileAtomically(folder_ / "identity", identity);
     }
 
     /// The checkpoint to resume from, or empty when there is none.
@@ -113,11 +115,10 @@ public:
         return name.empty() || !fs::is_directory(folder_ / name) ? std::string() : name;
     }
 
-    std::string dictionaryHash() const {
-        std::ifstream in(folder_ / "dictionaryHash");
-        std::string hash;
-        in >> hash;
-        return hash;
+    /// The settings and input the checkpoints were made with (Context::runIdentity).
+    std::string identity() const {
+        std::ifstream in(folder_ / "identity", std::ios::binary);
+        return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     }
 
     core::State resume(caseio::StateExtras& extras) const { return caseio::readState(folder_ / latest(), &extras); }
@@ -168,21 +169,29 @@ void runCyclicLoad(tool::Context& ctx) {
 
     caseio::StageWriter stage(ctx.caseDirectory(), "runCyclic", ctx.overwrite());
     WorkFolder work(ctx.caseDirectory().root() / "stages" / ".runCyclic.work", inputExtras);
-    const std::string hash = *ctx.stageInfo().get("dictionary system/runCyclicDict");
+    const std::string identity = ctx.runIdentity();
     ballast::CyclicRecord record;
     core::State start = input;
     Log& log = Log::instance();
-    if (ctx.resume() && !work.latest().empty()) {
-        if (work.dictionaryHash() != hash)
-            throw InputError("system/runCyclicDict has changed since the checkpoint in " + work.folder().string() +
-                             "; run without -resume to start again");
+    const std::string found = work.latest();
+    if (ctx.resume() && !found.empty()) {
+        const std::string changed = tool::resumeMismatch(work.identity(), identity);
+        if (!changed.empty())
+            throw InputError("-resume: the checkpoint " + (work.folder() / found).string() +
+                             " was made with other settings or input (" + changed +
+                             "); resume with the settings it was made with, or start again with -overwrite");
         caseio::StateExtras saved;
         start = work.resume(saved);
         record = ballast::CyclicRecord::load(saved.numbers, work.folder().string());
-        log.line("resuming from " + work.latest() + " (" + std::to_string(record.cyclesDone) + " cycles done)");
+        log.line("resuming from " + found + " (" + std::to_string(record.cyclesDone) + " cycles done)");
     } else {
         if (ctx.resume()) log.line("no checkpoint to resume from in " + work.folder().string() + "; starting from cycle 0");
-        work.startAfresh(hash);
+        if (!found.empty() && !ctx.overwrite())
+            throw OverwriteRefused("an earlier run left the checkpoint " + (work.folder() / found).string() +
+                                   "; it is kept. Continue it with -resume, or start again with -overwrite "
+                                   "(which deletes it)");
+        if (!found.empty()) log.line("-overwrite: deleting the earlier run's checkpoint " + found + " and starting from cycle 0");
+        work.startAfresh(identity);
     }
     Stopwatch clock;
     const int cyclesBefore = record.cyclesDone;

@@ -81,8 +81,9 @@ std::vector<ballast::VoidRegion> customVoids(tool::Context& ctx, const geometry:
 
 ballast::VoidSettings readSettings(const config::Dictionary& d, int threads, double progress) {
     ballast::VoidSettings s;
-    s.rule = d.text("void.removal") == "centroid" ? ballast::RemovalRule::Centroid : ballast::RemovalRule::AnySphere;
-    s.sleeperHeld = d.text("relax.sleeper") == "held";
+    s.rule = d.choice<ballast::RemovalRule>(
+        "void.removal", {{"centroid", ballast::RemovalRule::Centroid}, {"anySphere", ballast::RemovalRule::AnySphere}});
+    s.sleeperHeld = d.choice<bool>("relax.sleeper", {{"held", true}, {"free", false}});
     s.maxPasses = static_cast<int>(d.integer("void.passes"));
     s.relax = apps::readRelaxation(d, threads, progress);
     return s;

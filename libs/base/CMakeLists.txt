@@ -1,4 +1,5 @@
 add_library(bdem_base
+  src/Checksum.cpp
   src/Error.cpp
   src/Log.cpp
   src/Progress.cpp

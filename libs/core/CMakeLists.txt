@@ -4,7 +4,10 @@ add_library(bdem_core
   src/Simulation.cpp
   src/Neighbours.cpp
   src/Step.cpp
-  src/Diagnostics.cpp
+  src/TimeStep.cpp
+  src/EnergyLedger.cpp
+  src/Equilibrium.cpp
+  src/Guards.cpp
   src/SimulationState.cpp
 )
 add_library(bdem::core ALIAS bdem_core)

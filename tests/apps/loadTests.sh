@@ -65,6 +65,15 @@ if [ -d stages/.runCyclic.work ]; then
   echo garbage > stages/.runCyclic.work/checkpoint_000002.tmp/spheres.vtp
 fi
 [ -d stages/runCyclic ] && fail "a killed run left a stages/runCyclic"
+if [ -s stages/.runCyclic.work/latest ]; then
+  kept=$(cat stages/.runCyclic.work/latest)
+  # a fresh start would delete the checkpoint: refused unless -overwrite, and the checkpoint stays
+  expect 3 "checkpoint.*is kept.*-resume" -- "${cyclic[@]}"
+  [ -d "stages/.runCyclic.work/$kept" ] || fail "runCyclic without -resume deleted the checkpoint $kept"
+  # a resume with another -set value would mix settings: refused, naming the key
+  expect 1 "load.amplitude: 350 at the checkpoint, 351 now" -- "${cyclic[@]}" -resume -set load.amplitude=351
+  [ -d "stages/.runCyclic.work/$kept" ] || fail "a refused resume deleted the checkpoint $kept"
+fi
 for attempt in 1 2 3; do
   "${cyclic[@]}" -resume > log.resumed 2>&1 && break
   fail "runCyclic -resume failed: $(tail -5 log.resumed)"

@@ -52,6 +52,8 @@ expect 1 "constant/materials: 'ballast.normalStiffness' = -1e8" -- "${gg[@]}"
 expect 1 "unknown key 'clusters.maxSphere'" -- "${gg[@]}" -set clusters.maxSphere=3
 # the suggestion comes from whichever of the tool's dictionaries holds the nearest key
 expect 1 "nearest in its dictionaries: 'section.topWidth'" -- "$bin/packBed" -case "$case" -set section.topWdith=1
+# a geometry key far out of range is refused by its range, before any arithmetic could overflow
+expect 1 "'section.topWidth' = 1e+*308 is not allowed; allowed range: (0, 100)" -- "$bin/packBed" -case "$case" -set section.topWidth=1e308
 printf 'sieve size [mm],passing [%%]\n22.4,50\n31.5,40\n63,100\n' > "$case/constant/bad.csv"
 expect 1 "cannot decrease" -- "${gg[@]}" -set curve.file=constant/bad.csv
 

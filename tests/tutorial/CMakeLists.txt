@@ -19,3 +19,6 @@ add_test(NAME tutorial.compareCases COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compareC
 set_tests_properties(tutorial.compareCases PROPERTIES LABELS tutorial TIMEOUT 120 RESOURCE_LOCK tutorialRuns
                      DEPENDS "tutorial.endsHanging;tutorial.middleHanging;tutorial.endsAndMiddleHanging"
                      FIXTURES_REQUIRED tutorialBed)
+add_test(NAME tutorial.paraviewOpens COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraviewOpens.sh ${BDEM_TUTORIAL_WORK})
+set_tests_properties(tutorial.paraviewOpens PROPERTIES LABELS tutorial TIMEOUT 1800 RESOURCE_LOCK tutorialRuns
+                     DEPENDS tutorial.compareCases FIXTURES_REQUIRED tutorialBed SKIP_RETURN_CODE 77)

@@ -75,6 +75,7 @@ std::vector<Placed> placeWithoutOverlaps(const std::vector<ClusterTemplate>& tem
 PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geometry::BedSection& section,
                       const MaterialSet& materials, const PackingSettings& settings, Random& rng) {
     if (templates.empty()) throw InputError("packBed: the gradation stage holds no particles");
+    if (!(settings.gravity > 0)) throw std::logic_error("internal: PackingSettings.gravity was not set by the tool");
     PackingResult result;
     Log& log = Log::instance();
     const double halfWidth = section.halfWidthAtFormation();
@@ -95,7 +96,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     // ---- the scene: rigid clumps at scaled density, floor, sides and ends ------------------------------
     core::Simulation sim;
     core::Settings engine;
-    engine.gravity = Vec3(0, 0, -9.81);
+    engine.gravity = Vec3(0, 0, -settings.gravity);
     engine.localDamping = settings.rainDamping;
     engine.stiffnessConvention = materials.convention;
     engine.trackEnergy = false;
@@ -125,7 +126,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
 
     // ---- rain -------------------------------------------------------------------------------------------
     // not before the top of the column could have landed (free fall slowed by the local damping)
-    const double fallTime = std::sqrt(2.0 * columnTop / (9.81 * (1.0 - settings.rainDamping)));
+    const double fallTime = std::sqrt(2.0 * columnTop / (settings.gravity * (1.0 - settings.rainDamping)));
     const double rainStart = sim.time();
     result.phases.push_back(runPhase(sim, "rain", settings.rainRatio, std::max(settings.rainMaxTime, fallTime), phaseControl(settings),
                                      {}, [&] { return sim.time() - rainStart > fallTime; }));
@@ -209,13 +210,13 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     // Gravity / densityScale on densityScale times the mass gives the real weight, so the contacts unload
     // elastically to the forces of the real bed while the clumps' long step still holds.
     core::Settings unload = bed.settings();
-    unload.gravity = Vec3(0, 0, -9.81 / settings.densityScale);
+    unload.gravity = Vec3(0, 0, -settings.gravity / settings.densityScale);
     bed.setSettings(unload);
     result.phases.push_back(runPhase(bed, "unload", settings.relaxRatio, settings.relaxMaxTime, phaseControl(settings)));
 
     // ---- bonded clusters at the real density and gravity: the same forces, so a short check ----------------
     state = clumpsToClusters(bed.saveState(), templates, keptTemplate, materials.ballast.density, materials.bond);
-    state.settings.gravity = Vec3(0, 0, -9.81);
+    state.settings.gravity = Vec3(0, 0, -settings.gravity);
     state.settings.trackEnergy = true; // the energy guard watches the bonded bed from here on
     core::Simulation clusters;
     clusters.loadState(state);

@@ -1,6 +1,7 @@
 #include "bdem/ballast/LoadTests.h"
 
 #include "PackingSteps.h"
+#include "bdem/ballast/SleeperPlacement.h"
 
 #include "bdem/base/Error.h"
 #include "bdem/base/Log.h"
@@ -399,6 +400,7 @@ private:
 
 core::State runCyclic(const core::State& state, const SleeperRecord& sleeper, const CyclicSettings& settings,
                       CyclicRecord& record, CyclicOutput& output) {
+    requireSet(settings.damping, "CyclicSettings.damping");
     CyclicRun run(sleeper, settings, record);
     return run.run(state, output);
 }

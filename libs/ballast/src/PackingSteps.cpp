@@ -158,41 +158,14 @@ core::State clumpsToClusters(const core::State& in, const std::vector<ClusterTem
         }
     }
     // the clump tables keep the rigid ones only; their members keep their sphere indices
-    auto keepRigid = [&](auto& table) {
-        using Table = std::remove_reference_t<decltype(table)>;
-        if (table.size() != in.clumpMass.size()) return;
-        Table out;
-        for (std::size_t c = 0; c < table.size(); ++c)
-            if (newIndex[c] >= 0) out.push_back(table[c]);
-        table = std::move(out);
-    };
-    for (auto* v : {&s.clumpPosition, &s.clumpVelocity, &s.clumpSpin, &s.clumpAngularMomentum, &s.clumpInertia,
-                    &s.clumpForce, &s.clumpTorque, &s.clumpExternalForce, &s.clumpExternalTorque})
-        keepRigid(*v);
-    keepRigid(s.clumpOrientation);
-    keepRigid(s.clumpMass);
-    keepRigid(s.clumpDofs);
-    keepRigid(s.clumpBegin);
-    keepRigid(s.clumpEnd);
-    for (std::int32_t& c : s.clump)
-        if (c >= 0) c = newIndex[c];
-    s.clumpPreviousPosition.clear();
-    s.clumpPreviousVelocity.clear();
-    s.clumpPreviousOrientation.clear();
-    s.clumpDampingAcc.assign(s.clumpMass.size(), 0.0);
-    s.clumpWorkAcc.assign(s.clumpMass.size(), 0.0);
+    std::vector<bool> keepClump(in.clumpMass.size());
+    for (std::size_t c = 0; c < keepClump.size(); ++c) keepClump[c] = newIndex[c] >= 0;
+    core::keepClumpRows(s, keepClump);
+    std::fill(s.clumpDampingAcc.begin(), s.clumpDampingAcc.end(), 0.0);
+    std::fill(s.clumpWorkAcc.begin(), s.clumpWorkAcc.end(), 0.0);
     // The neighbour list is rebuilt with the bonds in it; the ledger starts afresh from here.
     s.prepared = false;
-    s.energyStarted = false;
-    s.rebaselineEnergy = false;
-    s.previousVelocity.clear();
-    s.previousSpin.clear();
-    s.accFriction.clear();
-    s.accDashpot.clear();
-    s.accBondBreak.clear();
-    s.accDamping.clear();
-    s.accBoundary.clear();
-    s.previousKeptAt = -1;
+    core::clearLedger(s);
     return s;
 }
 
@@ -245,28 +218,20 @@ RigidForm clustersToClumps(const core::State& in) {
             s.inverseInertia[k] = 0.0;
         }
         // near equilibrium the particles hardly turn: linear momentum is kept, spin is dropped
-        s.clumpPosition.push_back(props.centroid);
-        s.clumpVelocity.push_back(momentum / props.mass);
-        for (auto* v : {&s.clumpSpin, &s.clumpAngularMomentum, &s.clumpForce, &s.clumpTorque, &s.clumpExternalForce,
-                        &s.clumpExternalTorque})
-            v->push_back(Vec3::Zero());
-        s.clumpInertia.push_back(axes.moments);
-        s.clumpOrientation.push_back(core::Quat(axes.axes).normalized());
-        s.clumpMass.push_back(props.mass);
-        s.clumpDofs.push_back(core::FreeDofs);
-        s.clumpBegin.push_back(r.first);
-        s.clumpEnd.push_back(r.last + 1);
-        s.clumpDampingAcc.push_back(0.0);
-        s.clumpWorkAcc.push_back(0.0);
+        core::appendRow(s, core::Table::Clumps);
+        s.clumpPosition[c] = props.centroid;
+        s.clumpVelocity[c] = momentum / props.mass;
+        s.clumpInertia[c] = axes.moments;
+        s.clumpOrientation[c] = core::Quat(axes.axes).normalized();
+        s.clumpMass[c] = props.mass;
+        s.clumpDofs[c] = core::FreeDofs;
+        s.clumpBegin[c] = r.first;
+        s.clumpEnd[c] = r.last + 1;
         form.clumpTemplate.push_back(kRelease);
         ++form.rigid;
     }
-    s.clumpPreviousPosition.clear();
-    s.clumpPreviousVelocity.clear();
-    s.clumpPreviousOrientation.clear();
     s.prepared = false;
-    s.energyStarted = false;
-    s.previousKeptAt = -1;
+    core::clearLedger(s);
     return form;
 }
 

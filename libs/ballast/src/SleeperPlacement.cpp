@@ -15,6 +15,11 @@
 
 namespace bdem::ballast {
 
+void requireSet(double value, const char* what) {
+    if (std::isnan(value)) throw std::logic_error(std::string("internal: ") + what + " was not set by the tool");
+}
+
+
 using core::Mat3;
 
 namespace {
@@ -52,6 +57,11 @@ private:
 PhaseControl phaseControl(const RelaxSettings& r) { return {r.checkInterval, r.kineticDecay, r.progressInterval}; }
 
 RelaxOutcome relax(const core::State& state, const RelaxSettings& r, bool waitForKineticDecay = true) {
+    requireSet(r.stepFactor, "RelaxSettings.stepFactor");
+    requireSet(r.timeStepSafety, "RelaxSettings.timeStepSafety");
+    requireSet(r.damping, "RelaxSettings.damping");
+    requireSet(r.ratio, "RelaxSettings.ratio");
+    requireSet(r.maxTime, "RelaxSettings.maxTime");
     return relaxBed(state, r.rigid, r.timeStepSafety, r.ratio, r.maxTime, phaseControl(r), r.stepFactor,
                     waitForKineticDecay);
 }
@@ -162,9 +172,16 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     engine.localDamping = settings.fillDamping;
     engine.threads = settings.relax.threads;
     sim.setSettings(engine);
-    int ballastMaterial = 0;
-    for (std::size_t m = 0; m < sim.materials().size(); ++m)
+    int ballastMaterial = -1;
+    std::string known;
+    for (std::size_t m = 0; m < sim.materials().size(); ++m) {
         if (sim.materials()[m].name == materials.ballast.name) ballastMaterial = static_cast<int>(m);
+        known += (known.empty() ? "'" : ", '") + sim.materials()[m].name + "'";
+    }
+    if (ballastMaterial < 0)
+        throw InputError("placeSleeper: the bed has no material named '" + materials.ballast.name +
+                         "' (it has " + (known.empty() ? std::string("none") : known) +
+                         "); was it packed with another constant/materials?");
     const int sleeperMaterial = sim.addMaterial(materials.sleeper);
     const std::vector<Vec3> centres = sleeperSphereCentres(solid, settings.sphereRadius, settings.sphereSpacing);
     if (centres.empty())
@@ -310,7 +327,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
 
     const PhaseControl control = phaseControl(settings.relax);
     sim.setAutomaticTimeStep(settings.relax.timeStepSafety);
-    const double fallTime = std::sqrt(2.0 * (highest - design) / (9.81 * (1.0 - settings.fillDamping)));
+    const double fallTime = std::sqrt(2.0 * (highest - design) / (engine.gravity.norm() * (1.0 - settings.fillDamping)));
     const double fillStart = sim.time();
     // the fill need not reach its ratio: it only has to be down and calm before it is trimmed
     result.phases.push_back(runPhase(sim, "fill", settings.fillRatio, settings.fillMaxTime + fallTime, control, {},
@@ -349,7 +366,10 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
         if (state.material[k] == fillMaterial) state.material[k] = ballastMaterial;
         if (state.clump[k] < 0) state.dofs[k] = core::FreeDofs;
     }
-    state.materials.pop_back(); // the scaled copy, now unused
+    // the scaled copy of the ballast material, added last for the fill, is used by no sphere now
+    if (fillMaterial != static_cast<int>(state.materials.size()) - 1)
+        throw std::logic_error("placeSleeper: the fill's material is not the last one; it cannot be dropped");
+    state.materials.erase(state.materials.begin() + fillMaterial);
     state.clumpDofs[sleeperClump] = settings.sleeperFree ? core::FreeDofs : core::FixAll;
     state.settings.gravity = engine.gravity;
     state.settings.localDamping = settings.relax.damping;

@@ -1,5 +1,6 @@
 #include "bdem/caseio/CaseDirectory.h"
 
+#include "bdem/base/Checksum.h"
 #include "bdem/base/Error.h"
 
 #include <signal.h>
@@ -8,7 +9,10 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <sstream>
 
 namespace bdem::caseio {
@@ -131,8 +135,73 @@ StageWriter::~StageWriter() {
     }
 }
 
-void StageWriter::commit(const StageInfo& info) {
-    writeFileAtomically(temp_ / "stageInfo", info.text());
+namespace {
+constexpr const char* kSelfChecksum = "stageInfoChecksum = ";
+
+/// Every file of a stage but stageInfo, as paths relative to the stage, in a fixed order.
+std::vector<std::string> stageFiles(const fs::path& folder) {
+    std::vector<std::string> files;
+    for (const auto& entry : fs::recursive_directory_iterator(folder))
+        if (entry.is_regular_file() && entry.path().filename() != "stageInfo")
+            files.push_back(fs::relative(entry.path(), folder).generic_string());
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+std::string hex64(std::uint64_t value) {
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(value));
+    return text;
+}
+} // namespace
+
+void verifyStage(const fs::path& folder) {
+    const fs::path file = folder / "stageInfo";
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw InputError("stage '" + folder.string() + "' has no stageInfo");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto at = text.find(std::string("\n") + kSelfChecksum);
+    if (at == std::string::npos)
+        throw InputError("'" + file.string() + "' has no " + std::string(kSelfChecksum).substr(0, 17) +
+                         ": the stage was written by an earlier BallastDEM or is damaged; run the tool that made it again");
+    const std::string body = text.substr(0, at + 1);
+    const auto lineEnd = text.find('\n', at + 1);
+    const std::string recorded = text.substr(at + 1 + std::string(kSelfChecksum).size(),
+                                             (lineEnd == std::string::npos ? text.size() : lineEnd) - at - 1 -
+                                                 std::string(kSelfChecksum).size());
+    if (recorded != hex64(checksum64(body))) throw InputError("'" + file.string() + "' is damaged (its checksum does not match)");
+    // after the checksum only the record of a branch (etc/RunFunctions' branchCase) may follow
+    std::istringstream after(lineEnd == std::string::npos ? std::string() : text.substr(lineEnd + 1));
+    std::string line;
+    while (std::getline(after, line))
+        if (!line.empty() && line.rfind("branchedFrom = ", 0) != 0)
+            throw InputError("'" + file.string() + "' is damaged: a line after its checksum: '" + line + "'");
+    std::map<std::string, std::string> expected;
+    std::istringstream lines(body);
+    while (std::getline(lines, line))
+        if (line.rfind("checksum ", 0) == 0) {
+            const auto eq = line.find(" = ");
+            if (eq != std::string::npos) expected[line.substr(9, eq - 9)] = line.substr(eq + 3);
+        }
+    for (const std::string& name : stageFiles(folder)) {
+        const auto it = expected.find(name);
+        if (it == expected.end())
+            throw InputError("stage '" + folder.string() + "': '" + name + "' was not part of the stage when it was written");
+        if (fileDigest(folder / name) != it->second)
+            throw InputError("stage file '" + (folder / name).string() +
+                             "' is damaged: its size or checksum differs from what stageInfo recorded; run the tool that "
+                             "made it again");
+        expected.erase(it);
+    }
+    if (!expected.empty())
+        throw InputError("stage file '" + (folder / expected.begin()->first).string() + "' is missing");
+}
+
+void StageWriter::commit(const StageInfo& given) {
+    StageInfo info = given;
+    for (const std::string& name : stageFiles(temp_)) info.set("checksum " + name, fileDigest(temp_ / name));
+    const std::string body = info.text();
+    writeFileAtomically(temp_ / "stageInfo", body + kSelfChecksum + hex64(checksum64(body)) + "\n");
     // Swap in two renames; a crash between them leaves the old stage under .old, never a partial one.
     const fs::path old = hiddenSibling(final_, ".old-");
     const bool replacing = fs::exists(final_);

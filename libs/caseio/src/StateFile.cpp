@@ -1,9 +1,8 @@
 #include "bdem/caseio/StateFile.h"
 
+#include "bdem/base/Checksum.h"
 #include "bdem/base/Error.h"
 #include "bdem/caseio/CaseDirectory.h"
-
-#include <unistd.h>
 
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
@@ -11,6 +10,7 @@
 #include <vtkFieldData.h>
 #include <vtkIdList.h>
 #include <vtkIntArray.h>
+#include <vtkMultiBlockDataSet.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -20,12 +20,15 @@
 #include <vtkTypeInt64Array.h>
 #include <vtkTypeUInt64Array.h>
 #include <vtkUnsignedCharArray.h>
-#include <vtkMultiBlockDataSet.h>
 #include <vtkXMLMultiBlockDataReader.h>
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
 
 namespace bdem::caseio {
 
@@ -35,64 +38,180 @@ using core::Vec3;
 
 namespace {
 
-// ---- writing -------------------------------------------------------------------------------------------
+// ---- column types as VTK arrays ------------------------------------------------------------------------
 
-template <class ArrayT, class T>
-vtkSmartPointer<ArrayT> makeArray(const std::string& name, const std::vector<T>& values) {
-    auto a = vtkSmartPointer<ArrayT>::New();
-    a->SetName(name.c_str());
-    a->SetNumberOfComponents(1);
-    a->SetNumberOfTuples(static_cast<vtkIdType>(values.size()));
-    for (std::size_t k = 0; k < values.size(); ++k) a->SetValue(static_cast<vtkIdType>(k), values[k]);
-    return a;
-}
-
-vtkSmartPointer<vtkDoubleArray> makeArray(const std::string& name, const std::vector<Vec3>& values) {
-    auto a = vtkSmartPointer<vtkDoubleArray>::New();
-    a->SetName(name.c_str());
-    a->SetNumberOfComponents(3);
-    a->SetNumberOfTuples(static_cast<vtkIdType>(values.size()));
-    for (std::size_t k = 0; k < values.size(); ++k)
-        for (int c = 0; c < 3; ++c) a->SetComponent(static_cast<vtkIdType>(k), c, values[k][c]);
-    return a;
-}
-
-vtkSmartPointer<vtkDoubleArray> makeArray(const std::string& name, const std::vector<Quat>& values) {
-    auto a = vtkSmartPointer<vtkDoubleArray>::New();
-    a->SetName(name.c_str());
-    a->SetNumberOfComponents(4);
-    a->SetNumberOfTuples(static_cast<vtkIdType>(values.size()));
-    for (std::size_t k = 0; k < values.size(); ++k)
-        for (int c = 0; c < 4; ++c) a->SetComponent(static_cast<vtkIdType>(k), c, values[k].coeffs()[c]);
-    return a;
-}
-
-/// Writes typed columns into a vtkFieldData (point, cell or field data).
-struct Out {
-    vtkFieldData* data;
-    void real(const std::string& n, const std::vector<double>& v) { data->AddArray(makeArray<vtkDoubleArray>(n, v)); }
-    void vec(const std::string& n, const std::vector<Vec3>& v) { data->AddArray(makeArray(n, v)); }
-    void quat(const std::string& n, const std::vector<Quat>& v) { data->AddArray(makeArray(n, v)); }
-    void i32(const std::string& n, const std::vector<std::int32_t>& v) { data->AddArray(makeArray<vtkIntArray>(n, v)); }
-    void i64(const std::string& n, const std::vector<std::int64_t>& v) {
-        data->AddArray(makeArray<vtkTypeInt64Array>(n, v));
-    }
-    void u8(const std::string& n, const std::vector<std::uint8_t>& v) {
-        data->AddArray(makeArray<vtkUnsignedCharArray>(n, v));
-    }
-    void u64(const std::string& n, const std::vector<std::uint64_t>& v) {
-        data->AddArray(makeArray<vtkTypeUInt64Array>(n, v));
-    }
-    void one(const std::string& n, double v) { real(n, {v}); }
-    void oneInt(const std::string& n, std::int64_t v) { i64(n, {v}); }
-    void strings(const std::string& n, const std::vector<std::string>& v) {
-        vtkNew<vtkStringArray> a;
-        a->SetName(n.c_str());
-        a->SetNumberOfValues(static_cast<vtkIdType>(v.size()));
-        for (std::size_t k = 0; k < v.size(); ++k) a->SetValue(static_cast<vtkIdType>(k), v[k]);
-        data->AddArray(a);
-    }
+/// How a column type is stored: the value type of its VTK array and the number of components.
+template <class T>
+struct Stored {
+    using type = T;
+    static constexpr int components = 1;
 };
+template <>
+struct Stored<Vec3> {
+    using type = double;
+    static constexpr int components = 3;
+};
+template <>
+struct Stored<Quat> {
+    using type = double;
+    static constexpr int components = 4;
+};
+template <>
+struct Stored<bool> {
+    using type = std::uint8_t;
+    static constexpr int components = 1;
+};
+template <class T>
+    requires std::is_enum_v<T>
+struct Stored<T> {
+    using type = std::underlying_type_t<T>;
+    static constexpr int components = 1;
+};
+
+template <class V>
+vtkSmartPointer<vtkDataArray> newArrayOf() {
+    if constexpr (std::is_same_v<V, double>) return vtkSmartPointer<vtkDoubleArray>::New();
+    else if constexpr (std::is_same_v<V, std::int32_t>) return vtkSmartPointer<vtkIntArray>::New();
+    else if constexpr (std::is_same_v<V, std::int64_t>) return vtkSmartPointer<vtkTypeInt64Array>::New();
+    else if constexpr (std::is_same_v<V, std::uint64_t>) return vtkSmartPointer<vtkTypeUInt64Array>::New();
+    else if constexpr (std::is_same_v<V, std::uint8_t>) return vtkSmartPointer<vtkUnsignedCharArray>::New();
+    else static_assert(sizeof(V) == 0, "no VTK array for this column type");
+}
+
+// The files hold no infinities (an unbounded guard box is one): ParaView 5.11 cannot parse the range
+// information VTK writes for them. Infinity is written as the largest double and read back as infinity;
+// no physical value comes near either.
+inline double toFile(double x) {
+    if (x == INFINITY) return std::numeric_limits<double>::max();
+    if (x == -INFINITY) return -std::numeric_limits<double>::max();
+    return x;
+}
+inline double fromFile(double x) {
+    if (x == std::numeric_limits<double>::max()) return INFINITY;
+    if (x == -std::numeric_limits<double>::max()) return -INFINITY;
+    return x;
+}
+
+template <class T>
+void component(const T& v, int c, typename Stored<T>::type& out) {
+    if constexpr (std::is_same_v<T, Vec3>) out = toFile(v[c]);
+    else if constexpr (std::is_same_v<T, Quat>) out = toFile(v.coeffs()[c]);
+    else if constexpr (std::is_same_v<T, double>) out = toFile(v);
+    else out = static_cast<typename Stored<T>::type>(v);
+}
+template <class T>
+void setComponent(T& v, int c, typename Stored<T>::type in) {
+    if constexpr (std::is_same_v<T, Vec3>) v[c] = fromFile(in);
+    else if constexpr (std::is_same_v<T, Quat>) v.coeffs()[c] = fromFile(in);
+    else if constexpr (std::is_same_v<T, double>) v = fromFile(in);
+    else v = static_cast<T>(in);
+}
+
+/// A VTK array holding values[k] for k < count, read through get(k).
+template <class T, class Get>
+vtkSmartPointer<vtkAbstractArray> makeArray(const std::string& name, std::size_t count, Get&& get) {
+    if constexpr (std::is_same_v<T, std::string>) {
+        auto a = vtkSmartPointer<vtkStringArray>::New();
+        a->SetName(name.c_str());
+        a->SetNumberOfValues(static_cast<vtkIdType>(count));
+        for (std::size_t k = 0; k < count; ++k) a->SetValue(static_cast<vtkIdType>(k), get(k));
+        return a;
+    } else {
+        using V = typename Stored<T>::type;
+        constexpr int nc = Stored<T>::components;
+        auto a = newArrayOf<V>();
+        a->SetName(name.c_str());
+        a->SetNumberOfComponents(nc);
+        a->SetNumberOfTuples(static_cast<vtkIdType>(count));
+        V* out = static_cast<V*>(a->GetVoidPointer(0));
+        for (std::size_t k = 0; k < count; ++k)
+            for (int c = 0; c < nc; ++c) component(get(k), c, out[k * nc + c]);
+        return a;
+    }
+}
+
+template <class T>
+vtkSmartPointer<vtkAbstractArray> makeArray(const std::string& name, const std::vector<T>& values) {
+    return makeArray<T>(name, values.size(), [&](std::size_t k) -> const T& { return values[k]; });
+}
+
+/// The values of a named array, exactly as written (same type and components), or nothing if absent.
+/// Throws InputError naming the file and array when it is there with another type or shape.
+template <class T>
+bool readArray(vtkFieldData* data, const std::string& name, const std::string& file, std::vector<T>& out) {
+    vtkAbstractArray* abstract = data->GetAbstractArray(name.c_str());
+    if (!abstract) return false;
+    if constexpr (std::is_same_v<T, std::string>) {
+        auto* a = vtkStringArray::SafeDownCast(abstract);
+        if (!a) throw InputError("state file '" + file + "': array '" + name + "' is not a string array");
+        out.resize(static_cast<std::size_t>(a->GetNumberOfValues()));
+        for (std::size_t k = 0; k < out.size(); ++k) out[k] = a->GetValue(static_cast<vtkIdType>(k));
+    } else {
+        using V = typename Stored<T>::type;
+        constexpr int nc = Stored<T>::components;
+        auto expected = newArrayOf<V>();
+        auto* a = vtkDataArray::SafeDownCast(abstract);
+        if (!a || a->GetDataType() != expected->GetDataType() || a->GetNumberOfComponents() != nc)
+            throw InputError("state file '" + file + "': array '" + name + "' is not a " + std::to_string(nc) +
+                             "-component " + expected->GetDataTypeAsString() + " array");
+        const auto count = static_cast<std::size_t>(a->GetNumberOfTuples());
+        const V* in = static_cast<const V*>(a->GetVoidPointer(0));
+        out.assign(count, core::zeroOf<T>());
+        for (std::size_t k = 0; k < count; ++k) {
+            T value = core::zeroOf<T>(); // a local, since std::vector<bool> hands out proxies
+            for (int c = 0; c < nc; ++c) setComponent(value, c, in[k * nc + c]);
+            out[k] = value;
+        }
+    }
+    return true;
+}
+
+// ---- where each table lives in the state files ---------------------------------------------------------
+
+enum class Where { Points, Cells, Field };
+struct Placement {
+    const char* file;
+    Where where;
+};
+
+Placement placementOf(core::Table table) {
+    using core::Table;
+    switch (table) {
+    case Table::Run:
+    case Table::Materials: return {"spheres.vtp", Where::Field};
+    case Table::Spheres: return {"spheres.vtp", Where::Points};
+    case Table::Clumps: return {"clumps.vtp", Where::Points};
+    case Table::Bonds: return {"bonds.vtp", Where::Cells};
+    case Table::Breaks: return {"breaks.vtp", Where::Points};
+    case Table::Pairs: return {"contacts.vtp", Where::Cells};
+    case Table::PairRows:
+    case Table::WallRows:
+    case Table::WallContacts: return {"contacts.vtp", Where::Field};
+    case Table::Walls: return {"walls.vtp", Where::Field};
+    }
+    return {"spheres.vtp", Where::Field};
+}
+
+constexpr const char* kStateFiles[] = {"spheres.vtp", "clumps.vtp", "bonds.vtp", "breaks.vtp", "contacts.vtp", "walls.vtp"};
+/// Version of the state files' layout; readers refuse others by name.
+constexpr std::int64_t kFormatVersion = 2;
+constexpr const char* kManifest = "state.sums";
+
+vtkFieldData* dataAt(vtkPolyData* data, Where where) {
+    switch (where) {
+    case Where::Points: return data->GetPointData();
+    case Where::Cells: return data->GetCellData();
+    case Where::Field: return data->GetFieldData();
+    }
+    return data->GetFieldData();
+}
+
+/// A table whose rows are points of its file takes its "position" column as the points themselves.
+bool isPointsColumn(const core::ColumnInfo& info) {
+    return placementOf(info.table).where == Where::Points && std::string(info.name) == "position";
+}
+
+// ---- geometry for ParaView ----------------------------------------------------------------------------
 
 vtkSmartPointer<vtkPoints> makePoints(const std::vector<Vec3>& x) {
     auto points = vtkSmartPointer<vtkPoints>::New();
@@ -117,90 +236,16 @@ void writePolyData(const fs::path& file, vtkPolyData* data) {
     vtkNew<vtkXMLPolyDataWriter> writer;
     writer->SetFileName(temp.string().c_str());
     writer->SetInputData(data);
-    writer->SetDataModeToAppended();
-    writer->EncodeAppendedDataOff();
+    // Inline base64 arrays, not an appended data section: VTK's parser stops expat in the middle of the
+    // document at <AppendedData>, which the expat of Debian 12's ParaView 5.11 (with its reparse deferral)
+    // does not survive ("not well-formed (invalid token)" or "junk after document element"). Inline
+    // arrays keep the file plain XML, at a third more bytes.
+    writer->SetDataModeToBinary();
     writer->SetCompressorTypeToZLib();
     writer->SetHeaderTypeToUInt64();
     if (writer->Write() != 1) throw Error("cannot write '" + temp.string() + "' (disk full or no permission?)");
     fs::rename(temp, file);
 }
-
-// ---- reading -------------------------------------------------------------------------------------------
-
-/// Reads typed columns back; a missing array gives an empty column (the engine then checks sizes).
-struct In {
-    vtkFieldData* data;
-    std::string file;
-
-    vtkDataArray* array(const std::string& n, int components) const {
-        vtkDataArray* a = data->GetArray(n.c_str());
-        if (a && a->GetNumberOfComponents() != components)
-            throw InputError("state file '" + file + "': array '" + n + "' has " +
-                             std::to_string(a->GetNumberOfComponents()) + " components, expected " +
-                             std::to_string(components));
-        return a;
-    }
-    template <class T>
-    std::vector<T> scalars(const std::string& n) const {
-        std::vector<T> out;
-        if (vtkDataArray* a = array(n, 1)) {
-            out.resize(static_cast<std::size_t>(a->GetNumberOfTuples()));
-            for (std::size_t k = 0; k < out.size(); ++k) out[k] = static_cast<T>(a->GetComponent(static_cast<vtkIdType>(k), 0));
-        }
-        return out;
-    }
-    std::vector<double> real(const std::string& n) const { return scalars<double>(n); }
-    std::vector<std::int32_t> i32(const std::string& n) const { return scalars<std::int32_t>(n); }
-    std::vector<std::uint8_t> u8(const std::string& n) const { return scalars<std::uint8_t>(n); }
-    /// 64-bit integers exactly (the reader may hand back any 64-bit integer array type).
-    template <class T>
-    std::vector<T> exact64(const std::string& n) const {
-        std::vector<T> out;
-        if (vtkDataArray* a = array(n, 1)) {
-            if (a->GetDataTypeSize() != 8 || a->GetDataType() == VTK_DOUBLE)
-                throw InputError("state file '" + file + "': array '" + n + "' is not a 64-bit integer array");
-            const T* values = static_cast<const T*>(a->GetVoidPointer(0));
-            out.assign(values, values + a->GetNumberOfTuples());
-        }
-        return out;
-    }
-    std::vector<std::int64_t> i64(const std::string& n) const { return exact64<std::int64_t>(n); }
-    std::vector<std::uint64_t> u64(const std::string& n) const { return exact64<std::uint64_t>(n); }
-    std::vector<Vec3> vec(const std::string& n) const {
-        std::vector<Vec3> out;
-        if (vtkDataArray* a = array(n, 3)) {
-            out.resize(static_cast<std::size_t>(a->GetNumberOfTuples()));
-            for (std::size_t k = 0; k < out.size(); ++k)
-                for (int c = 0; c < 3; ++c) out[k][c] = a->GetComponent(static_cast<vtkIdType>(k), c);
-        }
-        return out;
-    }
-    std::vector<Quat> quat(const std::string& n) const {
-        std::vector<Quat> out;
-        if (vtkDataArray* a = array(n, 4)) {
-            out.resize(static_cast<std::size_t>(a->GetNumberOfTuples()));
-            for (std::size_t k = 0; k < out.size(); ++k)
-                for (int c = 0; c < 4; ++c) out[k].coeffs()[c] = a->GetComponent(static_cast<vtkIdType>(k), c);
-        }
-        return out;
-    }
-    double one(const std::string& n) const {
-        const auto v = real(n);
-        if (v.size() != 1) throw InputError("state file '" + file + "': value '" + n + "' is missing");
-        return v[0];
-    }
-    std::int64_t oneInt(const std::string& n) const {
-        const auto v = i64(n);
-        if (v.size() != 1) throw InputError("state file '" + file + "': value '" + n + "' is missing");
-        return v[0];
-    }
-    std::vector<std::string> strings(const std::string& n) const {
-        std::vector<std::string> out;
-        if (auto* a = vtkStringArray::SafeDownCast(data->GetAbstractArray(n.c_str())))
-            for (vtkIdType k = 0; k < a->GetNumberOfValues(); ++k) out.push_back(a->GetValue(k));
-        return out;
-    }
-};
 
 vtkSmartPointer<vtkPolyData> readPolyData(const fs::path& file) {
     if (!fs::is_regular_file(file)) throw InputError("state file '" + file.string() + "' is missing");
@@ -226,309 +271,246 @@ std::vector<Vec3> pointsOf(vtkPolyData* data) {
     return x;
 }
 
-Vec3 vecOf(const std::vector<Vec3>& v, std::size_t k, const std::string& what) {
-    if (k >= v.size()) throw InputError("state: value '" + what + "' is missing");
-    return v[k];
+/// Lines between sphere centres (bonds, candidate pairs), for display.
+vtkSmartPointer<vtkCellArray> makeLines(const std::vector<std::pair<std::int32_t, std::int32_t>>& ends) {
+    auto lines = vtkSmartPointer<vtkCellArray>::New();
+    for (const auto& [i, j] : ends) {
+        const vtkIdType ids[2] = {i, j};
+        lines->InsertNextCell(2, ids);
+    }
+    return lines;
 }
 
-} // namespace
-
-// ---- the state -----------------------------------------------------------------------------------------
-
-void writeState(const fs::path& folder, const core::State& s, const StateExtras& extras) {
-    fs::create_directories(folder);
-    const std::size_t n = s.radius.size();
-
-    { // spheres, with the run's scalars, settings and materials as field data
-        vtkNew<vtkPolyData> data;
-        data->SetPoints(makePoints(s.position));
-        data->SetVerts(makeVertices(n));
-        Out p{data->GetPointData()};
-        p.real("radius", s.radius);
-        p.vec("velocity", s.velocity);
-        p.vec("spin", s.spin);
-        p.vec("force", s.force);
-        p.vec("torque", s.torque);
-        p.vec("positionAtBuild", s.positionAtBuild);
-        p.vec("memberOffset", s.memberOffset);
-        p.real("mass", s.mass);
-        p.real("inverseMass", s.inverseMass);
-        p.real("inverseInertia", s.inverseInertia);
-        p.i32("material", s.material);
-        p.i32("clump", s.clump);
-        p.i32("group", s.group);
-        p.u8("dofs", s.dofs);
-        if (!s.previousVelocity.empty()) p.vec("previousVelocity", s.previousVelocity);
-        if (!s.previousSpin.empty()) p.vec("previousSpin", s.previousSpin);
-        if (!s.accFriction.empty()) {
-            p.real("energyFriction", s.accFriction);
-            p.real("energyDashpot", s.accDashpot);
-            p.real("energyBondBreak", s.accBondBreak);
-            p.real("energyDamping", s.accDamping);
-            p.real("energyBoundary", s.accBoundary);
+/// Walls as polygons to look at: a plane as a square of the scene's size, a mesh as its facets.
+void addWallGeometry(const core::State& s, vtkPolyData* data) {
+    std::vector<Vec3> corners;
+    vtkNew<vtkCellArray> polygons;
+    std::vector<std::int32_t> cellWall;
+    Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
+    for (const Vec3& x : s.position) {
+        lo = lo.cwiseMin(x);
+        hi = hi.cwiseMax(x);
+    }
+    const bool anySphere = !s.position.empty();
+    const double span = anySphere ? (hi - lo).norm() : 1.0;
+    for (std::size_t w = 0; w < s.walls.size(); ++w) {
+        const core::Wall& wall = s.walls[w];
+        if (wall.kind == core::WallKind::Plane) {
+            const Vec3 centre = anySphere ? Vec3(0.5 * (lo + hi)) : wall.point;
+            const Vec3 foot = centre - (centre - wall.point).dot(wall.normal) * wall.normal;
+            const Vec3 u = wall.normal.unitOrthogonal(), v = wall.normal.cross(u);
+            const vtkIdType first = static_cast<vtkIdType>(corners.size());
+            for (const auto& [a, b] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}})
+                corners.push_back(foot + 0.6 * span * (a * u + b * v));
+            const vtkIdType ids[4] = {first, first + 1, first + 2, first + 3};
+            polygons->InsertNextCell(4, ids);
+            cellWall.push_back(static_cast<std::int32_t>(w));
+        } else {
+            for (const auto& facet : wall.facets) {
+                const vtkIdType first = static_cast<vtkIdType>(corners.size());
+                for (const Vec3& x : facet) corners.push_back(x);
+                const vtkIdType ids[3] = {first, first + 1, first + 2};
+                polygons->InsertNextCell(3, ids);
+                cellWall.push_back(static_cast<std::int32_t>(w));
+            }
         }
-        Out f{data->GetFieldData()};
-        f.one("time", s.time);
-        f.oneInt("steps", s.steps);
-        f.one("timeStep", s.timeStep);
-        f.one("timeStepSafety", s.timeStepSafety);
-        f.oneInt("stepsAboveCritical", s.stepsAboveCritical);
-        f.oneInt("neighbourBuilds", s.neighbourBuilds);
-        f.one("skin", s.skin);
-        f.oneInt("rebuildPending", s.rebuildPending);
-        f.oneInt("prepared", s.prepared);
-        f.oneInt("energyStarted", s.energyStarted);
-        f.oneInt("rebaselineEnergy", s.rebaselineEnergy);
-        f.one("initialEnergy", s.initialEnergy);
-        f.one("boundaryWork", s.boundaryWork);
-        f.one("energyScale", s.energyScale);
-        f.oneInt("previousKeptAt", s.previousKeptAt);
-        const core::Settings& g = s.settings;
-        f.vec("settingGravity", {g.gravity});
-        f.one("settingLocalDamping", g.localDamping);
-        f.one("settingNeighbourSkin", g.neighbourSkin);
-        f.oneInt("settingStiffnessConvention", static_cast<int>(g.stiffnessConvention));
-        f.oneInt("settingTrackEnergy", g.trackEnergy);
-        f.one("settingMaxOverlapRatio", g.maxOverlapRatio);
-        f.one("settingMaxEnergyResidualRatio", g.maxEnergyResidualRatio);
-        f.vec("settingDomain", {g.domainMin, g.domainMax});
-        f.oneInt("settingGuardInterval", g.guardInterval);
-        std::vector<std::string> names;
-        std::vector<double> kn, ks, mu, rho, en, es;
-        for (const core::Material& m : s.materials) {
-            names.push_back(m.name);
-            kn.push_back(m.normalStiffness);
-            ks.push_back(m.shearStiffness);
-            mu.push_back(m.friction);
-            rho.push_back(m.density);
-            en.push_back(m.normalRestitution);
-            es.push_back(m.shearRestitution);
-        }
-        f.strings("materialName", names);
-        f.real("materialNormalStiffness", kn);
-        f.real("materialShearStiffness", ks);
-        f.real("materialFriction", mu);
-        f.real("materialDensity", rho);
-        f.real("materialNormalRestitution", en);
-        f.real("materialShearRestitution", es);
-        for (const auto& [name, values] : extras.numbers) f.real("extra:" + name, values);
-        if (!extras.rng.empty()) f.u64("rngState", extras.rng);
-        writePolyData(folder / "spheres.vtp", data);
+    }
+    data->SetPoints(makePoints(corners));
+    data->SetPolys(polygons);
+    data->GetCellData()->AddArray(makeArray("wall", cellWall));
+}
+
+// ---- the state: the declared columns, file by file ----------------------------------------------------
+
+/// Adds every declared column that lives in `file` to its place in `data`.
+struct ColumnWriter {
+    const std::string& file;
+    vtkPolyData* data;
+
+    template <class C>
+    void operator()(const C& column) const {
+        const core::ColumnInfo& info = column.info;
+        const Placement place = placementOf(info.table);
+        if (file != place.file || isPointsColumn(info)) return;
+        if (info.presence == core::Presence::Optional && core::columnSize(column) == 0) return;
+        using T = std::decay_t<decltype(core::columnAt(column, 0))>;
+        dataAt(data, place.where)
+            ->AddArray(makeArray<T>(info.name, core::columnSize(column),
+                                    [&](std::size_t k) -> const T& { return core::columnAt(column, k); }));
+    }
+};
+
+/// Reads every declared column of `file` back; a record table's fields must agree in length.
+struct ColumnReader {
+    const std::string& file;
+    vtkPolyData* data;
+    std::map<core::Table, std::size_t>& recordRows;
+
+    [[noreturn]] void fail(const core::ColumnInfo& info, const std::string& what) const {
+        throw InputError("state file '" + file + "': table '" + core::tableName(info.table) + "', column '" + info.name +
+                         "' " + what);
     }
 
-    { // clumps
-        vtkNew<vtkPolyData> data;
+    template <class C>
+    void operator()(C column) const {
+        const core::ColumnInfo& info = column.info;
+        const Placement place = placementOf(info.table);
+        if (fs::path(file).filename() != place.file) return;
+        using T = std::decay_t<decltype(core::columnAt(column, 0))>;
+        std::vector<T> values;
+        if (isPointsColumn(info)) {
+            if constexpr (std::is_same_v<T, Vec3>) values = pointsOf(data);
+        } else if (!readArray(dataAt(data, place.where), info.name, file, values)) {
+            if (info.presence == core::Presence::Optional) return;
+            fail(info, "is missing");
+        }
+        if constexpr (!std::is_same_v<C, core::Column<T>>) {
+            // records and run values: every field of a table gives the same number of rows
+            const auto [it, first] = recordRows.emplace(info.table, values.size());
+            if (!first && it->second != values.size())
+                fail(info, "has " + std::to_string(values.size()) + " rows where the table's other columns have " +
+                               std::to_string(it->second));
+            if (info.table == core::Table::Run && values.size() != 1) fail(info, "must hold exactly one value");
+        }
+        core::assignColumn(column, std::move(values));
+    }
+};
+
+std::vector<std::pair<std::int32_t, std::int32_t>> pairEnds(const core::State& s) {
+    std::vector<std::pair<std::int32_t, std::int32_t>> ends;
+    if (!s.prepared) return ends;
+    for (std::size_t i = 0; i + 1 < s.pairStart.size(); ++i)
+        for (int p = s.pairStart[i]; p < s.pairStart[i + 1]; ++p) ends.emplace_back(static_cast<std::int32_t>(i), s.pairJ[p]);
+    return ends;
+}
+
+/// The polydata of one state file: its display geometry, the display-only arrays and the columns.
+vtkSmartPointer<vtkPolyData> stateFileData(const std::string& file, const core::State& s, const StateExtras& extras) {
+    auto data = vtkSmartPointer<vtkPolyData>::New();
+    if (file == "spheres.vtp") {
+        data->SetPoints(makePoints(s.position));
+        data->SetVerts(makeVertices(s.position.size()));
+        vtkFieldData* f = data->GetFieldData();
+        f->AddArray(makeArray("formatVersion", std::vector<std::int64_t>{kFormatVersion}));
+        for (const auto& [name, values] : extras.numbers) f->AddArray(makeArray("extra:" + name, values));
+        if (!extras.rng.empty()) f->AddArray(makeArray("rngState", extras.rng));
+    } else if (file == "clumps.vtp") {
         data->SetPoints(makePoints(s.clumpPosition));
         data->SetVerts(makeVertices(s.clumpPosition.size()));
-        Out p{data->GetPointData()};
-        p.vec("velocity", s.clumpVelocity);
-        p.vec("spin", s.clumpSpin);
-        p.vec("angularMomentum", s.clumpAngularMomentum);
-        p.vec("principalInertia", s.clumpInertia);
-        p.vec("force", s.clumpForce);
-        p.vec("torque", s.clumpTorque);
-        p.vec("externalForce", s.clumpExternalForce);
-        p.vec("externalTorque", s.clumpExternalTorque);
-        p.quat("orientation", s.clumpOrientation);
-        p.real("mass", s.clumpMass);
-        p.u8("dofs", s.clumpDofs);
-        p.i32("firstMember", s.clumpBegin);
-        p.i32("endMember", s.clumpEnd);
-        p.real("energyDamping", s.clumpDampingAcc);
-        p.real("energyWork", s.clumpWorkAcc);
-        if (!s.clumpPreviousPosition.empty()) {
-            p.vec("previousPosition", s.clumpPreviousPosition);
-            p.vec("previousVelocity", s.clumpPreviousVelocity);
-            p.quat("previousOrientation", s.clumpPreviousOrientation);
-        }
-        writePolyData(folder / "clumps.vtp", data);
-    }
-
-    { // bonds as lines between sphere centres
-        vtkNew<vtkPolyData> data;
+    } else if (file == "bonds.vtp") {
         data->SetPoints(makePoints(s.position));
-        vtkNew<vtkCellArray> lines;
-        std::vector<double> normal, shear;
-        std::vector<std::uint8_t> state;
-        for (const core::Bond& b : s.bonds) {
-            const vtkIdType ids[2] = {b.i, b.j};
-            lines->InsertNextCell(2, ids);
-            normal.push_back(b.strength.normal);
-            shear.push_back(b.strength.shear);
-            state.push_back(static_cast<std::uint8_t>(b.state));
-        }
-        data->SetLines(lines);
+        std::vector<std::pair<std::int32_t, std::int32_t>> ends;
+        for (const core::Bond& b : s.bonds) ends.emplace_back(b.i, b.j);
+        data->SetLines(makeLines(ends));
         // the force an intact bond carries is its pair's contact force (zero for broken bonds)
         std::vector<Vec3> force(s.bonds.size(), Vec3::Zero());
         for (std::size_t p = 0; p < s.pairBond.size(); ++p)
             if (s.pairBond[p] >= 0 && static_cast<std::size_t>(s.pairBond[p]) < force.size()) force[s.pairBond[p]] = s.pairForce[p];
         std::vector<double> magnitude;
         for (const Vec3& f : force) magnitude.push_back(f.norm());
-        Out c{data->GetCellData()};
-        c.vec("force", force);
-        c.real("forceMagnitude", magnitude);
-        c.real("normalStrength", normal);
-        c.real("shearStrength", shear);
-        c.u8("state", state);
-        writePolyData(folder / "bonds.vtp", data);
-    }
-
-    { // bond failures as points
-        vtkNew<vtkPolyData> data;
+        data->GetCellData()->AddArray(makeArray("force", force));
+        data->GetCellData()->AddArray(makeArray("forceMagnitude", magnitude));
+    } else if (file == "breaks.vtp") {
         std::vector<Vec3> where;
-        std::vector<double> time, normalForce, shearForce;
-        std::vector<std::int64_t> step;
-        std::vector<std::int32_t> bond, si, sj, group;
-        std::vector<std::uint8_t> mode;
-        for (const core::BondBreak& b : s.breaks) {
-            where.push_back(b.position);
-            time.push_back(b.time);
-            step.push_back(b.step);
-            bond.push_back(b.bond);
-            si.push_back(b.sphereI);
-            sj.push_back(b.sphereJ);
-            group.push_back(b.group);
-            mode.push_back(static_cast<std::uint8_t>(b.mode));
-            normalForce.push_back(b.normalForce);
-            shearForce.push_back(b.shearForce);
-        }
+        for (const core::BondBreak& b : s.breaks) where.push_back(b.position);
         data->SetPoints(makePoints(where));
         data->SetVerts(makeVertices(where.size()));
-        Out p{data->GetPointData()};
-        p.real("time", time);
-        p.i64("step", step);
-        p.i32("bond", bond);
-        p.i32("sphereI", si);
-        p.i32("sphereJ", sj);
-        p.i32("group", group);
-        p.u8("mode", mode);
-        p.real("normalForce", normalForce);
-        p.real("shearForce", shearForce);
-        writePolyData(folder / "breaks.vtp", data);
-    }
-
-    { // candidate pairs with history, as lines; wall contacts in the field data
-        vtkNew<vtkPolyData> data;
+    } else if (file == "contacts.vtp") {
         data->SetPoints(makePoints(s.position));
-        vtkNew<vtkCellArray> lines;
+        data->SetLines(makeLines(pairEnds(s)));
         std::vector<double> magnitude;
         if (s.prepared)
-            for (std::size_t i = 0; i < n; ++i)
-                for (int p = s.pairStart[i]; p < s.pairStart[i + 1]; ++p) {
-                    const vtkIdType ids[2] = {static_cast<vtkIdType>(i), s.pairJ[p]};
-                    lines->InsertNextCell(2, ids);
-                    magnitude.push_back(s.pairForce[p].norm());
-                }
-        data->SetLines(lines);
-        Out c{data->GetCellData()};
-        c.vec("force", s.pairForce);
-        c.real("forceMagnitude", magnitude);
-        c.vec("shear", s.pairShear);
-        c.vec("torqueOnJ", s.pairTorqueJ);
-        c.i32("bond", s.pairBond);
-        c.i32("touching", s.pairTouching);
-        c.real("rootEffectiveMass", s.pairRootEffectiveMass);
-        Out f{data->GetFieldData()};
-        f.i32("pairStart", s.pairStart);
-        f.i32("pairJ", s.pairJ);
-        f.i32("wallStart", s.wallStart);
-        f.i32("wallContactWall", s.wallContactWall);
-        f.i32("wallContactFacet", s.wallContactFacet);
-        f.vec("wallContactShear", s.wallContactShear);
-        f.vec("wallContactForce", s.wallContactForce);
-        writePolyData(folder / "contacts.vtp", data);
-    }
-
-    { // walls: polygons to look at, exact description in the field data
-        vtkNew<vtkPolyData> data;
-        std::vector<Vec3> corners;
-        vtkNew<vtkCellArray> polygons;
-        std::vector<std::int32_t> cellWall;
-        Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
-        for (const Vec3& x : s.position) {
-            lo = lo.cwiseMin(x);
-            hi = hi.cwiseMax(x);
-        }
-        const double span = n ? (hi - lo).norm() : 1.0;
-        std::vector<std::int32_t> kind, servo, facetWall;
-        std::vector<std::string> names, materialNames;
-        std::vector<Vec3> point, normal, velocity, servoAxis, force, moved, lastMove, facets;
-        std::vector<double> kn, ks, mu, en, es, target, gain, maxSpeed;
-        for (std::size_t w = 0; w < s.walls.size(); ++w) {
-            const core::Wall& wall = s.walls[w];
-            kind.push_back(static_cast<std::int32_t>(wall.kind));
-            names.push_back(wall.name);
-            point.push_back(wall.point);
-            normal.push_back(wall.normal);
-            materialNames.push_back(wall.material.name);
-            kn.push_back(wall.material.normalStiffness);
-            ks.push_back(wall.material.shearStiffness);
-            mu.push_back(wall.material.friction);
-            en.push_back(wall.material.normalRestitution);
-            es.push_back(wall.material.shearRestitution);
-            velocity.push_back(wall.velocity);
-            servo.push_back(wall.servo);
-            servoAxis.push_back(wall.servoAxis);
-            target.push_back(wall.servoTargetForce);
-            gain.push_back(wall.servoGain);
-            maxSpeed.push_back(wall.servoMaxSpeed);
-            force.push_back(wall.force);
-            moved.push_back(wall.displacementSinceBuild);
-            lastMove.push_back(wall.lastMove);
-            if (wall.kind == core::WallKind::Plane) {
-                // a square of the scene's size centred on the projection of the scene's centre
-                const Vec3 centre = n ? Vec3(0.5 * (lo + hi)) : wall.point;
-                const Vec3 foot = centre - (centre - wall.point).dot(wall.normal) * wall.normal;
-                const Vec3 u = wall.normal.unitOrthogonal(), v = wall.normal.cross(u);
-                const vtkIdType first = static_cast<vtkIdType>(corners.size());
-                for (const auto& [a, b] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}})
-                    corners.push_back(foot + 0.6 * span * (a * u + b * v));
-                const vtkIdType ids[4] = {first, first + 1, first + 2, first + 3};
-                polygons->InsertNextCell(4, ids);
-                cellWall.push_back(static_cast<std::int32_t>(w));
-            } else {
-                for (const auto& facet : wall.facets) {
-                    const vtkIdType first = static_cast<vtkIdType>(corners.size());
-                    for (const Vec3& x : facet) {
-                        corners.push_back(x);
-                        facets.push_back(x);
-                    }
-                    facetWall.push_back(static_cast<std::int32_t>(w));
-                    const vtkIdType ids[3] = {first, first + 1, first + 2};
-                    polygons->InsertNextCell(3, ids);
-                    cellWall.push_back(static_cast<std::int32_t>(w));
-                }
+            for (const Vec3& f : s.pairForce) magnitude.push_back(f.norm());
+        data->GetCellData()->AddArray(makeArray("forceMagnitude", magnitude));
+    } else if (file == "walls.vtp") {
+        addWallGeometry(s, data);
+        // the facets of mesh walls, flattened beside the wall table
+        std::vector<std::int32_t> facetWall;
+        std::vector<Vec3> corner[3];
+        for (std::size_t w = 0; w < s.walls.size(); ++w)
+            for (const auto& facet : s.walls[w].facets) {
+                facetWall.push_back(static_cast<std::int32_t>(w));
+                for (int c = 0; c < 3; ++c) corner[c].push_back(facet[c]);
             }
-        }
-        data->SetPoints(makePoints(corners));
-        data->SetPolys(polygons);
-        Out c{data->GetCellData()};
-        c.i32("wall", cellWall);
-        Out f{data->GetFieldData()};
-        f.i32("wallKind", kind);
-        f.strings("wallName", names);
-        f.vec("wallPoint", point);
-        f.vec("wallNormal", normal);
-        f.strings("wallMaterialName", materialNames);
-        f.real("wallNormalStiffness", kn);
-        f.real("wallShearStiffness", ks);
-        f.real("wallFriction", mu);
-        f.real("wallNormalRestitution", en);
-        f.real("wallShearRestitution", es);
-        f.vec("wallVelocity", velocity);
-        f.i32("wallServo", servo);
-        f.vec("wallServoAxis", servoAxis);
-        f.real("wallServoTarget", target);
-        f.real("wallServoGain", gain);
-        f.real("wallServoMaxSpeed", maxSpeed);
-        f.vec("wallForce", force);
-        f.vec("wallDisplacementSinceBuild", moved);
-        f.vec("wallLastMove", lastMove);
-        f.vec("facetVertices", facets);
-        f.i32("facetWall", facetWall);
-        writePolyData(folder / "walls.vtp", data);
+        vtkFieldData* f = data->GetFieldData();
+        f->AddArray(makeArray("facetWall", facetWall));
+        for (int c = 0; c < 3; ++c) f->AddArray(makeArray("facetCorner" + std::to_string(c), corner[c]));
     }
+    core::forEachColumn(s, ColumnWriter{file, data});
+    return data;
+}
 
+void readFacets(vtkPolyData* data, const std::string& file, core::State& s) {
+    std::vector<std::int32_t> facetWall;
+    std::vector<Vec3> corner[3];
+    bool complete = readArray(data->GetFieldData(), "facetWall", file, facetWall);
+    for (int c = 0; c < 3; ++c)
+        complete = readArray(data->GetFieldData(), "facetCorner" + std::to_string(c), file, corner[c]) && complete;
+    if (!complete) throw InputError("state file '" + file + "': the facet table is missing");
+    for (int c = 0; c < 3; ++c)
+        if (corner[c].size() != facetWall.size())
+            throw InputError("state file '" + file + "': the facet table's columns differ in length");
+    for (std::size_t k = 0; k < facetWall.size(); ++k) {
+        if (facetWall[k] < 0 || static_cast<std::size_t>(facetWall[k]) >= s.walls.size())
+            throw InputError("state file '" + file + "': facet " + std::to_string(k) + " names wall " +
+                             std::to_string(facetWall[k]) + ", which does not exist");
+        s.walls[facetWall[k]].facets.push_back({corner[0][k], corner[1][k], corner[2][k]});
+    }
+}
+
+/// The manifest: size and checksum of every state file, and a checksum of the manifest's own lines.
+void writeManifest(const fs::path& folder) {
+    std::string body = "# BallastDEM state files: bytes and checksum of each; readers verify them before parsing\n";
+    body += "formatVersion " + std::to_string(kFormatVersion) + "\n";
+    for (const char* file : kStateFiles) body += std::string(file) + " " + fileDigest(folder / file) + "\n";
+    body += "state.vtm " + fileDigest(folder / "state.vtm") + "\n";
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(checksum64(body)));
+    writeFileAtomically(folder / kManifest, body + "manifest " + hex + "\n");
+}
+
+void verifyManifest(const fs::path& folder) {
+    const fs::path manifest = folder / kManifest;
+    if (!fs::is_regular_file(manifest)) {
+        if (fs::is_regular_file(folder / "spheres.vtp"))
+            throw InputError("state '" + folder.string() + "' has no " + kManifest +
+                             ": it was written by state format 1 (before the declared tables); this version reads format " +
+                             std::to_string(kFormatVersion) + ". Run the tool that made it again");
+        throw InputError("state '" + folder.string() + "' is missing (no " + kManifest + ")");
+    }
+    std::ifstream in(manifest, std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto last = text.rfind("manifest ");
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx",
+                  static_cast<unsigned long long>(checksum64(std::string_view(text).substr(0, last == std::string::npos ? 0 : last))));
+    if (last == std::string::npos || text.substr(last) != std::string("manifest ") + hex + "\n")
+        throw InputError("state file '" + manifest.string() + "' is damaged (its checksum does not match)");
+    std::istringstream lines(text.substr(0, last));
+    std::string line;
+    std::map<std::string, std::string> digest;
+    while (std::getline(lines, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        const auto space = line.find(' ');
+        digest[line.substr(0, space)] = space == std::string::npos ? "" : line.substr(space + 1);
+    }
+    if (digest["formatVersion"] != std::to_string(kFormatVersion))
+        throw InputError("state '" + folder.string() + "' is in state format " + digest["formatVersion"] +
+                         "; this version reads format " + std::to_string(kFormatVersion));
+    for (const char* file : kStateFiles) {
+        const fs::path path = folder / file;
+        if (!fs::is_regular_file(path)) throw InputError("state file '" + path.string() + "' is missing");
+        if (fileDigest(path) != digest[file])
+            throw InputError("state file '" + path.string() + "' is damaged: its size or checksum differs from " + kManifest +
+                             " (" + digest[file] + "); run the tool that made it again");
+    }
+}
+
+} // namespace
+
+void writeState(const fs::path& folder, const core::State& s, const StateExtras& extras) {
+    fs::create_directories(folder);
+    for (const char* file : kStateFiles) writePolyData(folder / file, stateFileData(file, s, extras));
     // One file that opens everything in ParaView.
     const std::string index = R"(<?xml version="1.0"?>
 <VTKFile type="vtkMultiBlockDataSet" version="1.0" byte_order="LittleEndian">
@@ -543,207 +525,32 @@ void writeState(const fs::path& folder, const core::State& s, const StateExtras&
 </VTKFile>
 )";
     writeFileAtomically(folder / "state.vtm", index);
+    writeManifest(folder);
 }
 
 core::State readState(const fs::path& folder, StateExtras* extras) {
+    if (fs::is_regular_file(folder / "stageInfo")) verifyStage(folder); // a committed stage: all its files
+    verifyManifest(folder);
     core::State s;
-    {
-        const fs::path file = folder / "spheres.vtp";
+    std::map<core::Table, std::size_t> recordRows;
+    for (const char* name : kStateFiles) {
+        const fs::path file = folder / name;
         auto data = readPolyData(file);
-        s.position = pointsOf(data);
-        In p{data->GetPointData(), file.string()};
-        s.radius = p.real("radius");
-        s.velocity = p.vec("velocity");
-        s.spin = p.vec("spin");
-        s.force = p.vec("force");
-        s.torque = p.vec("torque");
-        s.positionAtBuild = p.vec("positionAtBuild");
-        s.memberOffset = p.vec("memberOffset");
-        s.mass = p.real("mass");
-        s.inverseMass = p.real("inverseMass");
-        s.inverseInertia = p.real("inverseInertia");
-        s.material = p.i32("material");
-        s.clump = p.i32("clump");
-        s.group = p.i32("group");
-        s.dofs = p.u8("dofs");
-        s.previousVelocity = p.vec("previousVelocity");
-        s.previousSpin = p.vec("previousSpin");
-        s.accFriction = p.real("energyFriction");
-        s.accDashpot = p.real("energyDashpot");
-        s.accBondBreak = p.real("energyBondBreak");
-        s.accDamping = p.real("energyDamping");
-        s.accBoundary = p.real("energyBoundary");
-        In f{data->GetFieldData(), file.string()};
-        s.time = f.one("time");
-        s.steps = f.oneInt("steps");
-        s.timeStep = f.one("timeStep");
-        s.timeStepSafety = f.one("timeStepSafety");
-        s.stepsAboveCritical = f.oneInt("stepsAboveCritical");
-        s.neighbourBuilds = f.oneInt("neighbourBuilds");
-        s.skin = f.one("skin");
-        s.rebuildPending = f.oneInt("rebuildPending") != 0;
-        s.prepared = f.oneInt("prepared") != 0;
-        s.energyStarted = f.oneInt("energyStarted") != 0;
-        s.rebaselineEnergy = f.oneInt("rebaselineEnergy") != 0;
-        s.initialEnergy = f.one("initialEnergy");
-        s.boundaryWork = f.one("boundaryWork");
-        s.energyScale = f.one("energyScale");
-        s.previousKeptAt = f.oneInt("previousKeptAt");
-        core::Settings& g = s.settings;
-        g.gravity = vecOf(f.vec("settingGravity"), 0, "settingGravity");
-        g.localDamping = f.one("settingLocalDamping");
-        g.neighbourSkin = f.one("settingNeighbourSkin");
-        g.stiffnessConvention = static_cast<core::StiffnessConvention>(f.oneInt("settingStiffnessConvention"));
-        g.trackEnergy = f.oneInt("settingTrackEnergy") != 0;
-        g.threads = 1; // not part of the state: results do not depend on it; the reading tool sets it
-        g.maxOverlapRatio = f.one("settingMaxOverlapRatio");
-        g.maxEnergyResidualRatio = f.one("settingMaxEnergyResidualRatio");
-        const auto domain = f.vec("settingDomain");
-        g.domainMin = vecOf(domain, 0, "settingDomain");
-        g.domainMax = vecOf(domain, 1, "settingDomain");
-        g.guardInterval = static_cast<int>(f.oneInt("settingGuardInterval"));
-        const auto names = f.strings("materialName");
-        const auto kn = f.real("materialNormalStiffness"), ks = f.real("materialShearStiffness"),
-                   mu = f.real("materialFriction"), rho = f.real("materialDensity"),
-                   en = f.real("materialNormalRestitution"), es = f.real("materialShearRestitution");
-        for (const auto* column : {&kn, &ks, &mu, &rho, &en, &es})
-            if (column->size() != names.size()) throw InputError("state file '" + file.string() + "': material table is incomplete");
-        for (std::size_t m = 0; m < names.size(); ++m)
-            s.materials.push_back(core::Material{names[m], kn[m], ks[m], mu[m], rho[m], en[m], es[m]});
-        if (extras) {
+        core::forEachColumn(s, ColumnReader{file.string(), data, recordRows});
+        if (std::string(name) == "walls.vtp") readFacets(data, file.string(), s);
+        if (std::string(name) == "spheres.vtp" && extras) {
             *extras = StateExtras{};
             vtkFieldData* fd = data->GetFieldData();
             for (int a = 0; a < fd->GetNumberOfArrays(); ++a) {
-                const char* name = fd->GetArrayName(a);
-                if (name && std::string(name).rfind("extra:", 0) == 0)
-                    extras->numbers[std::string(name).substr(6)] = f.real(name);
+                const char* arrayName = fd->GetArrayName(a);
+                if (arrayName && std::string(arrayName).rfind("extra:", 0) == 0)
+                    readArray(fd, arrayName, file.string(), extras->numbers[std::string(arrayName).substr(6)]);
             }
-            extras->rng = f.u64("rngState");
+            readArray(fd, "rngState", file.string(), extras->rng);
         }
     }
-    {
-        const fs::path file = folder / "clumps.vtp";
-        auto data = readPolyData(file);
-        s.clumpPosition = pointsOf(data);
-        In p{data->GetPointData(), file.string()};
-        s.clumpVelocity = p.vec("velocity");
-        s.clumpSpin = p.vec("spin");
-        s.clumpAngularMomentum = p.vec("angularMomentum");
-        s.clumpInertia = p.vec("principalInertia");
-        s.clumpForce = p.vec("force");
-        s.clumpTorque = p.vec("torque");
-        s.clumpExternalForce = p.vec("externalForce");
-        s.clumpExternalTorque = p.vec("externalTorque");
-        s.clumpOrientation = p.quat("orientation");
-        s.clumpMass = p.real("mass");
-        s.clumpDofs = p.u8("dofs");
-        s.clumpBegin = p.i32("firstMember");
-        s.clumpEnd = p.i32("endMember");
-        s.clumpDampingAcc = p.real("energyDamping");
-        s.clumpWorkAcc = p.real("energyWork");
-        s.clumpPreviousPosition = p.vec("previousPosition");
-        s.clumpPreviousVelocity = p.vec("previousVelocity");
-        s.clumpPreviousOrientation = p.quat("previousOrientation");
-    }
-    {
-        const fs::path file = folder / "bonds.vtp";
-        auto data = readPolyData(file);
-        In c{data->GetCellData(), file.string()};
-        const auto normal = c.real("normalStrength"), shear = c.real("shearStrength");
-        const auto state = c.u8("state");
-        vtkCellArray* lines = data->GetLines();
-        const std::size_t count = lines ? static_cast<std::size_t>(lines->GetNumberOfCells()) : 0;
-        if (normal.size() != count || shear.size() != count || state.size() != count)
-            throw InputError("state file '" + file.string() + "': bond table is incomplete");
-        vtkNew<vtkIdList> ids;
-        for (std::size_t b = 0; b < count; ++b) {
-            lines->GetCellAtId(static_cast<vtkIdType>(b), ids);
-            core::Bond bond;
-            bond.i = static_cast<std::int32_t>(ids->GetId(0));
-            bond.j = static_cast<std::int32_t>(ids->GetId(1));
-            bond.strength = core::BondStrength{normal[b], shear[b]};
-            bond.state = static_cast<core::BondState>(state[b]);
-            s.bonds.push_back(bond);
-        }
-    }
-    {
-        const fs::path file = folder / "breaks.vtp";
-        auto data = readPolyData(file);
-        const auto where = pointsOf(data);
-        In p{data->GetPointData(), file.string()};
-        const auto time = p.real("time"), normalForce = p.real("normalForce"), shearForce = p.real("shearForce");
-        const auto step = p.i64("step");
-        const auto bond = p.i32("bond"), si = p.i32("sphereI"), sj = p.i32("sphereJ"), group = p.i32("group");
-        const auto mode = p.u8("mode");
-        const std::size_t count = where.size();
-        for (std::size_t size : {time.size(), normalForce.size(), shearForce.size(), step.size(), bond.size(), si.size(),
-                                 sj.size(), group.size(), mode.size()})
-            if (size != count) throw InputError("state file '" + file.string() + "': break table is incomplete");
-        for (std::size_t k = 0; k < count; ++k)
-            s.breaks.push_back(core::BondBreak{time[k], step[k], bond[k], si[k], sj[k], group[k],
-                                               static_cast<core::BondState>(mode[k]), where[k], normalForce[k],
-                                               shearForce[k]});
-    }
-    {
-        const fs::path file = folder / "contacts.vtp";
-        auto data = readPolyData(file);
-        In c{data->GetCellData(), file.string()};
-        s.pairForce = c.vec("force");
-        s.pairShear = c.vec("shear");
-        s.pairTorqueJ = c.vec("torqueOnJ");
-        s.pairBond = c.i32("bond");
-        s.pairTouching = c.i32("touching");
-        s.pairRootEffectiveMass = c.real("rootEffectiveMass");
-        In f{data->GetFieldData(), file.string()};
-        s.pairStart = f.i32("pairStart");
-        s.pairJ = f.i32("pairJ");
-        s.wallStart = f.i32("wallStart");
-        s.wallContactWall = f.i32("wallContactWall");
-        s.wallContactFacet = f.i32("wallContactFacet");
-        s.wallContactShear = f.vec("wallContactShear");
-        s.wallContactForce = f.vec("wallContactForce");
-    }
-    {
-        const fs::path file = folder / "walls.vtp";
-        auto data = readPolyData(file);
-        In f{data->GetFieldData(), file.string()};
-        const auto kind = f.i32("wallKind"), servo = f.i32("wallServo"), facetWall = f.i32("facetWall");
-        const auto names = f.strings("wallName"), materialNames = f.strings("wallMaterialName");
-        const auto point = f.vec("wallPoint"), normal = f.vec("wallNormal"), velocity = f.vec("wallVelocity"),
-                   axis = f.vec("wallServoAxis"), force = f.vec("wallForce"), moved = f.vec("wallDisplacementSinceBuild"),
-                   lastMove = f.vec("wallLastMove"), facets = f.vec("facetVertices");
-        const auto kn = f.real("wallNormalStiffness"), ks = f.real("wallShearStiffness"), mu = f.real("wallFriction"),
-                   en = f.real("wallNormalRestitution"), es = f.real("wallShearRestitution"),
-                   target = f.real("wallServoTarget"), gain = f.real("wallServoGain"), maxSpeed = f.real("wallServoMaxSpeed");
-        const std::size_t count = kind.size();
-        for (std::size_t size : {servo.size(), names.size(), materialNames.size(), point.size(), normal.size(),
-                                 velocity.size(), axis.size(), force.size(), moved.size(), lastMove.size(), kn.size(),
-                                 ks.size(), mu.size(), en.size(), es.size(), target.size(), gain.size(), maxSpeed.size()})
-            if (size != count) throw InputError("state file '" + file.string() + "': wall table is incomplete");
-        if (facets.size() != 3 * facetWall.size())
-            throw InputError("state file '" + file.string() + "': facet table is incomplete");
-        for (std::size_t w = 0; w < count; ++w) {
-            core::Wall wall;
-            wall.kind = static_cast<core::WallKind>(kind[w]);
-            wall.name = names[w];
-            wall.point = point[w];
-            wall.normal = normal[w];
-            wall.material = core::WallMaterial{materialNames[w], kn[w], ks[w], mu[w], en[w], es[w]};
-            wall.velocity = velocity[w];
-            wall.servo = servo[w] != 0;
-            wall.servoAxis = axis[w];
-            wall.servoTargetForce = target[w];
-            wall.servoGain = gain[w];
-            wall.servoMaxSpeed = maxSpeed[w];
-            wall.force = force[w];
-            wall.displacementSinceBuild = moved[w];
-            wall.lastMove = lastMove[w];
-            for (std::size_t k = 0; k < facetWall.size(); ++k)
-                if (facetWall[k] == static_cast<std::int32_t>(w))
-                    wall.facets.push_back({facets[3 * k], facets[3 * k + 1], facets[3 * k + 2]});
-            s.walls.push_back(wall);
-        }
-    }
+    s.settings.threads = 1; // not part of the state: results do not depend on it; the reading tool sets it
+    core::validateState(s, "state '" + folder.string() + "'");
     return s;
 }
 
@@ -766,12 +573,11 @@ void writePoints(const fs::path& file, const PointSet& set) {
     vtkNew<vtkPolyData> data;
     data->SetPoints(makePoints(set.position));
     data->SetVerts(makeVertices(set.position.size()));
-    Out p{data->GetPointData()};
-    p.real("radius", set.radius);
-    for (const auto& [name, values] : set.scalars) p.real(name, values);
-    for (const auto& [name, values] : set.vectors) p.vec(name, values);
-    Out f{data->GetFieldData()};
-    for (const auto& [name, values] : set.fieldNumbers) f.real(name, values);
+    vtkPointData* p = data->GetPointData();
+    p->AddArray(makeArray("radius", set.radius));
+    for (const auto& [name, values] : set.scalars) p->AddArray(makeArray(name, values));
+    for (const auto& [name, values] : set.vectors) p->AddArray(makeArray(name, values));
+    for (const auto& [name, values] : set.fieldNumbers) data->GetFieldData()->AddArray(makeArray(name, values));
     writePolyData(file, data);
 }
 
@@ -780,19 +586,24 @@ PointSet readPoints(const fs::path& file) {
     PointSet set;
     set.position = pointsOf(data);
     vtkPointData* pd = data->GetPointData();
-    In p{pd, file.string()};
     for (int a = 0; a < pd->GetNumberOfArrays(); ++a) {
-        const std::string name = pd->GetArrayName(a);
+        const char* name = pd->GetArrayName(a);
+        if (!name || !pd->GetArray(a)) continue;
         const int components = pd->GetArray(a)->GetNumberOfComponents();
-        if (name == "radius") set.radius = p.real(name);
-        else if (components == 1) set.scalars[name] = p.real(name);
-        else if (components == 3) set.vectors[name] = p.vec(name);
+        if (std::string(name) == "radius") readArray(pd, name, file.string(), set.radius);
+        else if (components == 1) readArray(pd, name, file.string(), set.scalars[name]);
+        else if (components == 3) readArray(pd, name, file.string(), set.vectors[name]);
     }
     vtkFieldData* fd = data->GetFieldData();
-    In f{fd, file.string()};
     for (int a = 0; a < fd->GetNumberOfArrays(); ++a)
-        if (fd->GetArray(a) && fd->GetArray(a)->GetNumberOfComponents() == 1)
-            set.fieldNumbers[fd->GetArrayName(a)] = f.real(fd->GetArrayName(a));
+        if (fd->GetArrayName(a) && fd->GetArray(a) && fd->GetArray(a)->GetNumberOfComponents() == 1)
+            readArray(fd, fd->GetArrayName(a), file.string(), set.fieldNumbers[fd->GetArrayName(a)]);
+    for (const auto& [name, values] : set.scalars)
+        if (values.size() != set.position.size())
+            throw InputError("point file '" + file.string() + "': array '" + name + "' does not have one value per point");
+    for (const auto& [name, values] : set.vectors)
+        if (values.size() != set.position.size())
+            throw InputError("point file '" + file.string() + "': array '" + name + "' does not have one value per point");
     if (set.radius.size() != set.position.size())
         throw InputError("point file '" + file.string() + "' has no radius for every point");
     return set;
@@ -814,8 +625,7 @@ void writePolygons(const fs::path& file, const std::vector<std::vector<Vec3>>& p
     data->SetPoints(makePoints(corners));
     data->SetPolys(cells);
     if (!cellArrayName.empty()) {
-        Out c{data->GetCellData()};
-        c.real(cellArrayName, cellValues);
+        data->GetCellData()->AddArray(makeArray(cellArrayName, cellValues));
     }
     writePolyData(file, data);
 }

@@ -354,6 +354,23 @@ const std::string& Dictionary::text(const std::string& name) const { return look
 bool Dictionary::flag(const std::string& name) const { return lookup(name, KeyType::Flag).number != 0; }
 const std::string& Dictionary::origin(const std::string& name) const { return values_.at(name).origin; }
 
+void Dictionary::checkChoiceMeaning(const std::string& name, const std::vector<std::string>& named) const {
+    const Key* key = schema_ ? schema_->find(name) : nullptr;
+    if (!key || key->type != KeyType::Choice)
+        throw std::logic_error("internal: '" + name + "' is not a choice key of " + (schema_ ? schema_->file() : "?"));
+    for (const std::string& option : key->choices)
+        if (std::find(named.begin(), named.end(), option) == named.end())
+            throw std::logic_error("internal: option '" + option + "' of " + name + " has no meaning in the tool");
+    if (named.size() != key->choices.size())
+        throw std::logic_error("internal: the tool gives " + name + " an option that is not declared");
+}
+
+std::vector<std::pair<std::string, std::string>> Dictionary::values() const {
+    std::vector<std::pair<std::string, std::string>> out;
+    for (const Key& key : schema_->keys()) out.emplace_back(key.name, values_.at(key.name).raw);
+    return out;
+}
+
 std::string Dictionary::effectiveSettings() const {
     std::ostringstream out;
     out << "  " << schema_->file() << " (hash " << hash_ << ")\n";

@@ -18,22 +18,32 @@ inline std::pair<std::size_t, std::size_t> blockOf(std::size_t n, int t, int nt)
     return {n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt),
             n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nt)};
 }
+/// What a candidate pair carries across a rebuild (its bond and effective mass are derived again).
+struct PairHistory {
+    Vec3 shear = Vec3::Zero();
+    std::int32_t touching = 0;
+};
+/// A sphere-wall candidate while the list is built, with the shear history it carries.
+struct WallCandidate {
+    std::int32_t wall = -1, facet = -1;
+    Vec3 shear = Vec3::Zero();
+};
 } // namespace
 
 void Simulation::buildNeighbours() {
-    const std::size_t n = radius_.size();
-    ++builds_;
-    const int threads = settings_.threads;
+    const std::size_t n = st_.radius.size();
+    ++st_.neighbourBuilds;
+    const int threads = st_.settings.threads;
 
     // ---- cell grid -------------------------------------------------------------------------------------
     double rMax = 0;
     Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
     for (std::size_t s = 0; s < n; ++s) {
-        rMax = std::max(rMax, radius_[s]);
-        lo = lo.cwiseMin(pos_[s]);
-        hi = hi.cwiseMax(pos_[s]);
+        rMax = std::max(rMax, st_.radius[s]);
+        lo = lo.cwiseMin(st_.position[s]);
+        hi = hi.cwiseMax(st_.position[s]);
     }
-    double cell = 2.0 * rMax + skin_;
+    double cell = 2.0 * rMax + st_.skin;
     if (n == 0) cell = 1.0;
     Eigen::Vector3i dims = Eigen::Vector3i::Ones();
     for (;;) {
@@ -51,7 +61,7 @@ void Simulation::buildNeighbours() {
         return c;
     };
     for (std::size_t s = 0; s < n; ++s) {
-        const Eigen::Vector3i c = cellCoord(pos_[s]);
+        const Eigen::Vector3i c = cellCoord(st_.position[s]);
         cellOf[s] = static_cast<std::int32_t>((static_cast<std::size_t>(c.z()) * dims.y() + c.y()) * dims.x() + c.x());
         ++cellStart[cellOf[s] + 1];
     }
@@ -65,7 +75,7 @@ void Simulation::buildNeighbours() {
     std::vector<std::vector<std::int32_t>> threadJ(threads);
     std::vector<std::vector<PairHistory>> threadHist(threads);
     std::vector<std::int32_t> rowCount(n, 0);
-    const std::vector<std::int32_t>& oldStart = pairStart_;
+    const std::vector<std::int32_t>& oldStart = st_.pairStart;
     const bool haveOld = oldStart.size() == n + 1;
 
 #pragma omp parallel num_threads(threads)
@@ -79,9 +89,9 @@ void Simulation::buildNeighbours() {
         std::vector<std::int32_t> row;
         for (std::size_t i = begin; i < end; ++i) {
             row.clear();
-            const Vec3 xi = pos_[i];
-            const double ri = radius_[i];
-            const int ci = clumpOf_[i];
+            const Vec3 xi = st_.position[i];
+            const double ri = st_.radius[i];
+            const int ci = st_.clump[i];
             const Eigen::Vector3i c = cellCoord(xi);
             for (int dz = -1; dz <= 1; ++dz) {
                 const int z = c.z() + dz;
@@ -96,9 +106,9 @@ void Simulation::buildNeighbours() {
                         for (int k = cellStart[id]; k < cellStart[id + 1]; ++k) {
                             const std::int32_t j = cellItems[k];
                             if (j <= static_cast<std::int32_t>(i)) continue;
-                            if (ci >= 0 && clumpOf_[j] == ci) continue;
-                            const double cut = ri + radius_[j] + skin_;
-                            if ((pos_[j] - xi).squaredNorm() < cut * cut) row.push_back(j);
+                            if (ci >= 0 && st_.clump[j] == ci) continue;
+                            const double cut = ri + st_.radius[j] + st_.skin;
+                            if ((st_.position[j] - xi).squaredNorm() < cut * cut) row.push_back(j);
                         }
                     }
                 }
@@ -106,7 +116,7 @@ void Simulation::buildNeighbours() {
             // An intact bond keeps its pair in the list however far it has stretched.
             // (not inside one clump: a bond there is dormant until the clump is turned back into spheres)
             for (std::int32_t j : bondPartners_[i])
-                if (ci < 0 || clumpOf_[j] != ci) row.push_back(j);
+                if (ci < 0 || st_.clump[j] != ci) row.push_back(j);
             std::sort(row.begin(), row.end());
             row.erase(std::unique(row.begin(), row.end()), row.end());
             rowCount[i] = static_cast<std::int32_t>(row.size());
@@ -114,9 +124,11 @@ void Simulation::buildNeighbours() {
             int p = haveOld ? oldStart[i] : 0;
             const int pEnd = haveOld ? oldStart[i + 1] : 0;
             for (std::int32_t j : row) {
-                while (p < pEnd && pairJ_[p] < j) ++p;
+                while (p < pEnd && st_.pairJ[p] < j) ++p;
                 outJ.push_back(j);
-                outHist.push_back(p < pEnd && pairJ_[p] == j ? pairHist_[p] : PairHistory{});
+                outHist.push_back(p < pEnd && st_.pairJ[p] == j
+                                      ? PairHistory{st_.pairShear[p], st_.pairTouching[p]}
+                                      : PairHistory{});
             }
         }
     }
@@ -125,58 +137,63 @@ void Simulation::buildNeighbours() {
     for (std::size_t i = 0; i < n; ++i) newStart[i + 1] = newStart[i] + rowCount[i];
     const std::size_t pairs = static_cast<std::size_t>(newStart[n]);
     std::vector<std::int32_t> newJ(pairs);
-    std::vector<PairHistory> newHist(pairs);
+    // the old history was read by the merge above; its columns now take the new rows in place
+    st_.pairShear.resize(pairs);
+    st_.pairTouching.resize(pairs);
     {
         std::size_t offset = 0;
         for (int t = 0; t < threads; ++t) {
             std::copy(threadJ[t].begin(), threadJ[t].end(), newJ.begin() + static_cast<std::ptrdiff_t>(offset));
-            std::copy(threadHist[t].begin(), threadHist[t].end(),
-                      newHist.begin() + static_cast<std::ptrdiff_t>(offset));
+            for (std::size_t k = 0; k < threadHist[t].size(); ++k) {
+                st_.pairShear[offset + k] = threadHist[t][k].shear;
+                st_.pairTouching[offset + k] = threadHist[t][k].touching;
+            }
             offset += threadJ[t].size();
+            std::vector<PairHistory>().swap(threadHist[t]);
         }
     }
     // Bond indices in the history are re-derived from the bond table, so a bond always finds its pair.
-    for (std::size_t p = 0; p < pairs; ++p) newHist[p].bond = -1;
-    for (std::size_t b = 0; b < bonds_.size(); ++b) {
-        if (bonds_[b].state != BondState::Intact) continue;
-        const auto first = newJ.begin() + newStart[bonds_[b].i], last = newJ.begin() + newStart[bonds_[b].i + 1];
-        const auto it = std::lower_bound(first, last, bonds_[b].j);
-        if (it == last || *it != bonds_[b].j) continue; // dormant inside a clump
-        newHist[static_cast<std::size_t>(it - newJ.begin())].bond = static_cast<std::int32_t>(b);
+    st_.pairBond.assign(pairs, -1);
+    for (std::size_t b = 0; b < st_.bonds.size(); ++b) {
+        if (st_.bonds[b].state != BondState::Intact) continue;
+        const auto first = newJ.begin() + newStart[st_.bonds[b].i], last = newJ.begin() + newStart[st_.bonds[b].i + 1];
+        const auto it = std::lower_bound(first, last, st_.bonds[b].j);
+        if (it == last || *it != st_.bonds[b].j) continue; // dormant inside a clump
+        st_.pairBond[static_cast<std::size_t>(it - newJ.begin())] = static_cast<std::int32_t>(b);
     }
-    pairStart_ = std::move(newStart);
-    pairJ_ = std::move(newJ);
-    pairHist_ = std::move(newHist);
+    st_.pairStart = std::move(newStart);
+    st_.pairJ = std::move(newJ);
+    st_.pairRootEffectiveMass.resize(pairs);
     for (std::size_t i = 0; i < n; ++i)
-        for (int p = pairStart_[i]; p < pairStart_[i + 1]; ++p) {
-            const double a = sphereMass_[i], b = sphereMass_[pairJ_[p]];
-            pairHist_[p].rootEffectiveMass = std::sqrt(a * b / (a + b));
+        for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
+            const double a = st_.mass[i], b = st_.mass[st_.pairJ[p]];
+            st_.pairRootEffectiveMass[p] = std::sqrt(a * b / (a + b));
         }
     // Forces of persisting contacts are recomputed before they are read, so zero is a safe start; the
     // touching flag carried with the history says which pairs will be written.
-    pairForce_.assign(pairs, Vec3::Zero());
-    pairTorqueJ_.assign(pairs, Vec3::Zero());
+    st_.pairForce.assign(pairs, Vec3::Zero());
+    st_.pairTorqueJ.assign(pairs, Vec3::Zero());
 
     // ---- reverse index: for each j, the pairs (i, j) in increasing i ------------------------------------
     revStart_.assign(n + 1, 0);
-    for (std::size_t p = 0; p < pairs; ++p) ++revStart_[pairJ_[p] + 1];
+    for (std::size_t p = 0; p < pairs; ++p) ++revStart_[st_.pairJ[p] + 1];
     std::partial_sum(revStart_.begin(), revStart_.end(), revStart_.begin());
     revPair_.resize(pairs);
     {
         std::vector<std::int32_t> fill(revStart_.begin(), revStart_.end() - 1);
-        for (std::size_t p = 0; p < pairs; ++p) revPair_[fill[pairJ_[p]]++] = static_cast<std::int32_t>(p);
+        for (std::size_t p = 0; p < pairs; ++p) revPair_[fill[st_.pairJ[p]]++] = static_cast<std::int32_t>(p);
     }
 
     buildWallCandidates();
     balanceWork();
-    posAtBuild_ = pos_;
-    for (Wall& wall : walls_) wall.displacementSinceBuild = Vec3::Zero();
+    st_.positionAtBuild = st_.position;
+    for (Wall& wall : st_.walls) wall.displacementSinceBuild = Vec3::Zero();
 }
 
 void Simulation::balanceWork() {
     // Costs in rough units of one candidate pair; the split changes no result, only who computes what.
-    const std::size_t n = radius_.size();
-    const int threads = settings_.threads;
+    const std::size_t n = st_.radius.size();
+    const int threads = st_.settings.threads;
     auto split = [&](std::vector<std::size_t>& out, auto&& cost) {
         double total = 0;
         for (std::size_t s = 0; s < n; ++s) total += cost(s);
@@ -190,26 +207,26 @@ void Simulation::balanceWork() {
         }
     };
     split(forceSplit_, [&](std::size_t s) {
-        return 1.0 + (pairStart_[s + 1] - pairStart_[s]) + 1.5 * (wallStart_[s + 1] - wallStart_[s]);
+        return 1.0 + (st_.pairStart[s + 1] - st_.pairStart[s]) + 1.5 * (st_.wallStart[s + 1] - st_.wallStart[s]);
     });
     split(gatherSplit_, [&](std::size_t s) { return 2.0 + 0.5 * (revStart_[s + 1] - revStart_[s]); });
 }
 
 std::pair<std::size_t, std::size_t> Simulation::rowsOf(const std::vector<std::size_t>& split, int t, int nt) const {
     if (static_cast<int>(split.size()) == nt + 1) return {split[t], split[t + 1]};
-    return blockOf(radius_.size(), t, nt); // the runtime gave fewer threads than asked: plain blocks
+    return blockOf(st_.radius.size(), t, nt); // the runtime gave fewer threads than asked: plain blocks
 }
 
 void Simulation::buildWallCandidates() {
-    const std::size_t n = radius_.size();
+    const std::size_t n = st_.radius.size();
     std::vector<std::int32_t> newStart(n + 1, 0);
-    std::vector<WallContact> found;
+    std::vector<WallCandidate> found;
     // Axis-aligned bounds of each mesh wall, to skip whole meshes that are far away.
-    std::vector<std::pair<Vec3, Vec3>> meshBounds(walls_.size());
-    for (std::size_t w = 0; w < walls_.size(); ++w) {
-        if (walls_[w].kind != WallKind::Mesh) continue;
+    std::vector<std::pair<Vec3, Vec3>> meshBounds(st_.walls.size());
+    for (std::size_t w = 0; w < st_.walls.size(); ++w) {
+        if (st_.walls[w].kind != WallKind::Mesh) continue;
         Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
-        for (const auto& f : walls_[w].facets)
+        for (const auto& f : st_.walls[w].facets)
             for (const Vec3& v : f) {
                 lo = lo.cwiseMin(v);
                 hi = hi.cwiseMax(v);
@@ -217,42 +234,50 @@ void Simulation::buildWallCandidates() {
         meshBounds[w] = {lo, hi};
     }
     for (std::size_t s = 0; s < n; ++s) {
-        const double reach = radius_[s] + skin_;
+        const double reach = st_.radius[s] + st_.skin;
         const std::size_t rowBegin = found.size();
-        for (std::size_t w = 0; w < walls_.size(); ++w) {
-            const Wall& wall = walls_[w];
+        for (std::size_t w = 0; w < st_.walls.size(); ++w) {
+            const Wall& wall = st_.walls[w];
             if (wall.kind == WallKind::Plane) {
-                if ((pos_[s] - wall.point).dot(wall.normal) < reach)
-                    found.push_back(WallContact{static_cast<std::int32_t>(w), -1, Vec3::Zero(), Vec3::Zero()});
+                if ((st_.position[s] - wall.point).dot(wall.normal) < reach)
+                    found.push_back(WallCandidate{static_cast<std::int32_t>(w), -1, Vec3::Zero()});
                 continue;
             }
             const auto& [lo, hi] = meshBounds[w];
-            if ((pos_[s].array() < lo.array() - reach).any() || (pos_[s].array() > hi.array() + reach).any())
+            if ((st_.position[s].array() < lo.array() - reach).any() || (st_.position[s].array() > hi.array() + reach).any())
                 continue;
             for (std::size_t f = 0; f < wall.facets.size(); ++f) {
-                const Vec3 q = detail::closestPointOnTriangle(pos_[s], wall.facets[f]);
-                if ((q - pos_[s]).squaredNorm() < reach * reach)
-                    found.push_back(WallContact{static_cast<std::int32_t>(w), static_cast<std::int32_t>(f),
-                                                Vec3::Zero(), Vec3::Zero()});
+                const Vec3 q = detail::closestPointOnTriangle(st_.position[s], wall.facets[f]);
+                if ((q - st_.position[s]).squaredNorm() < reach * reach)
+                    found.push_back(WallCandidate{static_cast<std::int32_t>(w), static_cast<std::int32_t>(f), Vec3::Zero()});
             }
         }
         // carry the history of contacts that persist (rows are sorted by wall, then facet)
-        if (wallStart_.size() == n + 1) {
-            int p = wallStart_[s];
+        if (st_.wallStart.size() == n + 1) {
+            int p = st_.wallStart[s];
             for (std::size_t k = rowBegin; k < found.size(); ++k) {
-                while (p < wallStart_[s + 1] &&
-                       std::make_pair(wallContacts_[p].wall, wallContacts_[p].facet) <
+                while (p < st_.wallStart[s + 1] &&
+                       std::make_pair(st_.wallContactWall[p], st_.wallContactFacet[p]) <
                            std::make_pair(found[k].wall, found[k].facet))
                     ++p;
-                if (p < wallStart_[s + 1] && wallContacts_[p].wall == found[k].wall &&
-                    wallContacts_[p].facet == found[k].facet)
-                    found[k].shear = wallContacts_[p].shear;
+                if (p < st_.wallStart[s + 1] && st_.wallContactWall[p] == found[k].wall &&
+                    st_.wallContactFacet[p] == found[k].facet)
+                    found[k].shear = st_.wallContactShear[p];
             }
         }
         newStart[s + 1] = static_cast<std::int32_t>(found.size());
     }
-    wallStart_ = std::move(newStart);
-    wallContacts_ = std::move(found);
+    st_.wallStart = std::move(newStart);
+    const std::size_t contacts = found.size();
+    st_.wallContactWall.resize(contacts);
+    st_.wallContactFacet.resize(contacts);
+    st_.wallContactShear.resize(contacts);
+    st_.wallContactForce.assign(contacts, Vec3::Zero());
+    for (std::size_t k = 0; k < contacts; ++k) {
+        st_.wallContactWall[k] = found[k].wall;
+        st_.wallContactFacet[k] = found[k].facet;
+        st_.wallContactShear[k] = found[k].shear;
+    }
 }
 
 } // namespace bdem::core

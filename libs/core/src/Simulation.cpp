@@ -1,5 +1,6 @@
 // Scene construction, control and state access of the engine. The step itself is in Step.cpp, the
-// neighbour search in Neighbours.cpp and the diagnostics (time step, energy, guards) in Diagnostics.cpp.
+// neighbour search in Neighbours.cpp, the time step in TimeStep.cpp, the ledger in EnergyLedger.cpp, the
+// equilibrium measures in Equilibrium.cpp and the guards in Guards.cpp.
 #include "bdem/core/Simulation.h"
 
 #include "bdem/base/Error.h"
@@ -31,126 +32,115 @@ void Simulation::setSettings(const Settings& s) {
     requirePositive(s.maxOverlapRatio, where, "maxOverlapRatio");
     requirePositive(s.maxEnergyResidualRatio, where, "maxEnergyResidualRatio");
     requireInRange(s.guardInterval, 1, 1e9, true, true, where, "guardInterval");
-    if (s.neighbourSkin != settings_.neighbourSkin || s.stiffnessConvention != settings_.stiffnessConvention)
+    if (s.neighbourSkin != st_.settings.neighbourSkin || s.stiffnessConvention != st_.settings.stiffnessConvention)
         ready_ = false;
-    const bool gravityChanged = s.gravity != settings_.gravity;
-    const bool threadsChanged = s.threads != settings_.threads;
-    if (s.trackEnergy && !settings_.trackEnergy) ready_ = false; // allocate the ledger's arrays
-    settings_ = s;
+    const bool gravityChanged = s.gravity != st_.settings.gravity;
+    const bool threadsChanged = s.threads != st_.settings.threads;
+    if (s.trackEnergy && !st_.settings.trackEnergy) ready_ = false; // allocate the ledger's arrays
+    st_.settings = s;
     lawsDirty_ = true;
-    if (gravityChanged && energyStarted_ && ready_) rebaselineEnergy();
+    if (gravityChanged && st_.energyStarted && ready_) rebaselineEnergy();
     if (threadsChanged && ready_) balanceWork();
 }
 
 int Simulation::addMaterial(const Material& material) {
     material.validate();
-    materials_.push_back(material);
+    st_.materials.push_back(material);
     lawsDirty_ = true;
-    return static_cast<int>(materials_.size() - 1);
+    return static_cast<int>(st_.materials.size() - 1);
 }
 
 int Simulation::addSphere(const Vec3& position, double radius, int material, const Vec3& velocity, int group) {
     requirePositive(radius, "sphere", "radius");
     requireFinite(position, "sphere", "position");
     requireFinite(velocity, "sphere", "velocity");
-    requireIndex(static_cast<std::size_t>(material), materials_.size(), "material");
-    const double mass = materials_[material].density * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
-    pos_.push_back(position);
-    vel_.push_back(velocity);
-    omega_.push_back(Vec3::Zero());
-    force_.push_back(Vec3::Zero());
-    torque_.push_back(Vec3::Zero());
-    radius_.push_back(radius);
-    sphereMass_.push_back(mass);
-    invMass_.push_back(1.0 / mass);
-    invInertia_.push_back(1.0 / (0.4 * mass * radius * radius));
-    material_.push_back(material);
-    clumpOf_.push_back(-1);
-    group_.push_back(group);
-    dofs_.push_back(FreeDofs);
-    memberOffset_.push_back(Vec3::Zero());
+    requireIndex(static_cast<std::size_t>(material), st_.materials.size(), "material");
+    const double mass = st_.materials[material].density * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+    appendRow(st_, Table::Spheres);
+    const std::size_t s = st_.radius.size() - 1;
+    st_.position[s] = position;
+    st_.positionAtBuild[s] = position;
+    st_.velocity[s] = velocity;
+    st_.radius[s] = radius;
+    st_.mass[s] = mass;
+    st_.inverseMass[s] = 1.0 / mass;
+    st_.inverseInertia[s] = 1.0 / (0.4 * mass * radius * radius);
+    st_.material[s] = material;
+    st_.clump[s] = -1;
+    st_.group[s] = group;
+    st_.dofs[s] = FreeDofs;
     bondPartners_.emplace_back();
-    freeSpheres_.push_back(static_cast<std::int32_t>(radius_.size() - 1));
+    freeSpheres_.push_back(static_cast<std::int32_t>(st_.radius.size() - 1));
     ready_ = false;
-    return static_cast<int>(radius_.size() - 1);
+    return static_cast<int>(st_.radius.size() - 1);
 }
 
 int Simulation::addClump(const std::vector<Vec3>& centres, const std::vector<double>& radii, int material,
                          const MassProperties* solid, int group) {
     if (centres.empty() || centres.size() != radii.size())
         throw InputError("clump: need at least one member and one radius per member centre");
-    requireIndex(static_cast<std::size_t>(material), materials_.size(), "material");
+    requireIndex(static_cast<std::size_t>(material), st_.materials.size(), "material");
     for (std::size_t k = 0; k < centres.size(); ++k) {
         requirePositive(radii[k], "clump member", "radius");
         requireFinite(centres[k], "clump member", "position");
     }
     const MassProperties props =
-        solid ? *solid : sphereUnionMassProperties(centres, radii, materials_[material].density);
+        solid ? *solid : sphereUnionMassProperties(centres, radii, st_.materials[material].density);
     requirePositive(props.mass, "clump", "mass");
     const PrincipalAxes principal = principalAxes(props.inertia);
     for (int k = 0; k < 3; ++k) requirePositive(principal.moments[k], "clump", "principal inertia");
 
-    const int c = static_cast<int>(clumpMass_.size());
-    clumpBegin_.push_back(static_cast<std::int32_t>(radius_.size()));
+    const int c = static_cast<int>(st_.clumpMass.size());
+    const auto firstMember = static_cast<std::int32_t>(st_.radius.size());
     const Mat3 toBody = principal.axes.transpose();
     for (std::size_t k = 0; k < centres.size(); ++k) {
-        pos_.push_back(centres[k]);
-        vel_.push_back(Vec3::Zero());
-        omega_.push_back(Vec3::Zero());
-        force_.push_back(Vec3::Zero());
-        torque_.push_back(Vec3::Zero());
-        radius_.push_back(radii[k]);
-        sphereMass_.push_back(props.mass); // the body's mass: used for effective masses at contacts
-        invMass_.push_back(0.0);
-        invInertia_.push_back(0.0);
-        material_.push_back(material);
-        clumpOf_.push_back(c);
-        group_.push_back(group);
-        dofs_.push_back(FreeDofs);
-        memberOffset_.push_back(toBody * (centres[k] - props.centroid));
+        appendRow(st_, Table::Spheres);
+        const std::size_t s = st_.radius.size() - 1;
+        st_.position[s] = centres[k];
+        st_.positionAtBuild[s] = centres[k];
+        st_.radius[s] = radii[k];
+        st_.mass[s] = props.mass; // the body's mass: used for effective masses at contacts
+        st_.material[s] = material;
+        st_.clump[s] = c;
+        st_.group[s] = group;
+        st_.dofs[s] = FreeDofs;
+        st_.memberOffset[s] = toBody * (centres[k] - props.centroid);
         bondPartners_.emplace_back();
     }
-    clumpEnd_.push_back(static_cast<std::int32_t>(radius_.size()));
-    clumpPos_.push_back(props.centroid);
-    clumpVel_.push_back(Vec3::Zero());
-    clumpOmega_.push_back(Vec3::Zero());
-    clumpAngMom_.push_back(Vec3::Zero());
-    clumpInertia_.push_back(principal.moments);
-    clumpForce_.push_back(Vec3::Zero());
-    clumpTorque_.push_back(Vec3::Zero());
-    clumpExtForce_.push_back(Vec3::Zero());
-    clumpExtTorque_.push_back(Vec3::Zero());
-    clumpQuat_.push_back(Quat(principal.axes).normalized());
-    clumpMass_.push_back(props.mass);
-    clumpDofs_.push_back(FreeDofs);
-    clumpDampingAcc_.push_back(0.0);
-    clumpWorkAcc_.push_back(0.0);
+    appendRow(st_, Table::Clumps);
+    st_.clumpBegin[c] = firstMember;
+    st_.clumpEnd[c] = static_cast<std::int32_t>(st_.radius.size());
+    st_.clumpPosition[c] = props.centroid;
+    st_.clumpInertia[c] = principal.moments;
+    st_.clumpOrientation[c] = Quat(principal.axes).normalized();
+    st_.clumpMass[c] = props.mass;
+    st_.clumpDofs[c] = FreeDofs;
     ready_ = false;
     return c;
 }
 
 int Simulation::addBond(int i, int j, const BondStrength& strength) {
-    requireIndex(static_cast<std::size_t>(i), radius_.size(), "bond sphere");
-    requireIndex(static_cast<std::size_t>(j), radius_.size(), "bond sphere");
+    requireIndex(static_cast<std::size_t>(i), st_.radius.size(), "bond sphere");
+    requireIndex(static_cast<std::size_t>(j), st_.radius.size(), "bond sphere");
     requirePositive(strength.normal, "bond", "normalStrength");
     requirePositive(strength.shear, "bond", "shearStrength");
     if (i == j) throw InputError("bond: a sphere cannot be bonded to itself (sphere " + std::to_string(i) + ")");
-    if (clumpOf_[i] >= 0 && clumpOf_[i] == clumpOf_[j])
+    if (st_.clump[i] >= 0 && st_.clump[i] == st_.clump[j])
         throw InputError("bond: spheres " + std::to_string(i) + " and " + std::to_string(j) +
                          " are members of one clump, which is already rigid");
     if (i > j) std::swap(i, j);
-    const double gap = (pos_[j] - pos_[i]).norm() - radius_[i] - radius_[j];
-    if (std::abs(gap) > 1e-6 * std::min(radius_[i], radius_[j]))
+    const double gap = (st_.position[j] - st_.position[i]).norm() - st_.radius[i] - st_.radius[j];
+    if (std::abs(gap) > 1e-6 * std::min(st_.radius[i], st_.radius[j]))
         throw InputError("bond: spheres " + std::to_string(i) + " and " + std::to_string(j) +
                          " are not touching (gap " + formatNumber(gap) + " m); bonds join tangent spheres");
     Bond bond;
     bond.i = i;
     bond.j = j;
     bond.strength = strength;
-    bonds_.push_back(bond);
+    st_.bonds.push_back(bond);
     bondPartners_[i].push_back(j);
     ready_ = false;
-    return static_cast<int>(bonds_.size() - 1);
+    return static_cast<int>(st_.bonds.size() - 1);
 }
 
 int Simulation::addPlane(const std::string& name, const Vec3& point, const Vec3& normal,
@@ -166,10 +156,10 @@ int Simulation::addPlane(const std::string& name, const Vec3& point, const Vec3&
     wall.normal = normal.normalized();
     wall.material = material;
     wall.servoAxis = wall.normal;
-    walls_.push_back(wall);
+    st_.walls.push_back(wall);
     lawsDirty_ = true;
     ready_ = false;
-    return static_cast<int>(walls_.size() - 1);
+    return static_cast<int>(st_.walls.size() - 1);
 }
 
 int Simulation::addMesh(const std::string& name, const std::vector<std::array<Vec3, 3>>& facets,
@@ -187,25 +177,25 @@ int Simulation::addMesh(const std::string& name, const std::vector<std::array<Ve
     wall.name = name;
     wall.facets = facets;
     wall.material = material;
-    walls_.push_back(wall);
+    st_.walls.push_back(wall);
     lawsDirty_ = true;
     ready_ = false;
-    return static_cast<int>(walls_.size() - 1);
+    return static_cast<int>(st_.walls.size() - 1);
 }
 
 void Simulation::setWallVelocity(int w, const Vec3& velocity) {
-    requireIndex(static_cast<std::size_t>(w), walls_.size(), "wall");
-    requireFinite(velocity, "wall '" + walls_[w].name + "'", "velocity");
-    walls_[w].velocity = velocity;
+    requireIndex(static_cast<std::size_t>(w), st_.walls.size(), "wall");
+    requireFinite(velocity, "wall '" + st_.walls[w].name + "'", "velocity");
+    st_.walls[w].velocity = velocity;
 }
 
 void Simulation::setWallServo(int w, const Vec3& axis, double targetForce, double gain, double maxSpeed) {
-    requireIndex(static_cast<std::size_t>(w), walls_.size(), "wall");
-    const std::string where = "wall '" + walls_[w].name + "' servo";
+    requireIndex(static_cast<std::size_t>(w), st_.walls.size(), "wall");
+    const std::string where = "wall '" + st_.walls[w].name + "' servo";
     if (!(axis.norm() > 0)) throw InputError(where, "axis", "zero vector", "a non-zero vector");
     requirePositive(gain, where, "gain");
     requirePositive(maxSpeed, where, "maxSpeed");
-    Wall& wall = walls_[w];
+    Wall& wall = st_.walls[w];
     wall.servo = true;
     wall.servoAxis = axis.normalized();
     wall.servoTargetForce = targetForce;
@@ -214,91 +204,91 @@ void Simulation::setWallServo(int w, const Vec3& axis, double targetForce, doubl
 }
 
 void Simulation::clearWallServo(int w) {
-    requireIndex(static_cast<std::size_t>(w), walls_.size(), "wall");
-    walls_[w].servo = false;
+    requireIndex(static_cast<std::size_t>(w), st_.walls.size(), "wall");
+    st_.walls[w].servo = false;
 }
 
 void Simulation::setSphereVelocity(int s, const Vec3& velocity, const Vec3& angularVelocity) {
-    requireIndex(static_cast<std::size_t>(s), radius_.size(), "sphere");
-    if (clumpOf_[s] >= 0) throw InputError("sphere " + std::to_string(s) + " is a clump member: set the clump's velocity");
+    requireIndex(static_cast<std::size_t>(s), st_.radius.size(), "sphere");
+    if (st_.clump[s] >= 0) throw InputError("sphere " + std::to_string(s) + " is a clump member: set the clump's velocity");
     // A velocity set by hand is energy put in from outside: book it so the balance still closes.
     const double before = freeKineticEnergyOfSphere(s);
-    vel_[s] = velocity;
-    omega_[s] = angularVelocity;
-    if (velPrev_.size() == radius_.size()) {
-        velPrev_[s] = velocity;
-        omegaPrev_[s] = angularVelocity;
+    st_.velocity[s] = velocity;
+    st_.spin[s] = angularVelocity;
+    if (st_.previousVelocity.size() == st_.radius.size()) {
+        st_.previousVelocity[s] = velocity;
+        st_.previousSpin[s] = angularVelocity;
     }
-    if (energyStarted_) boundaryWork_ += freeKineticEnergyOfSphere(s) - before;
+    if (st_.energyStarted) st_.boundaryWork += freeKineticEnergyOfSphere(s) - before;
 }
 
 double Simulation::freeKineticEnergyOfSphere(int s) const {
-    const bool shadow = velPrev_.size() == radius_.size() && (previousKeptAt_ == steps_ || steps_ == 0);
-    const Vec3& v = vel_[s];
-    const Vec3& w = omega_[s];
-    const Vec3& vOld = shadow ? velPrev_[s] : v;
-    const Vec3& wOld = shadow ? omegaPrev_[s] : w;
+    const bool shadow = st_.previousVelocity.size() == st_.radius.size() && (st_.previousKeptAt == st_.steps || st_.steps == 0);
+    const Vec3& v = st_.velocity[s];
+    const Vec3& w = st_.spin[s];
+    const Vec3& vOld = shadow ? st_.previousVelocity[s] : v;
+    const Vec3& wOld = shadow ? st_.previousSpin[s] : w;
     double energy = 0;
     for (int k = 0; k < 3; ++k)
-        if (!(dofs_[s] & (1u << k))) energy += 0.5 * sphereMass_[s] * vOld[k] * v[k];
-    if (!(dofs_[s] & FixRotation)) energy += 0.5 / invInertia_[s] * wOld.dot(w);
+        if (!(st_.dofs[s] & (1u << k))) energy += 0.5 * st_.mass[s] * vOld[k] * v[k];
+    if (!(st_.dofs[s] & FixRotation)) energy += 0.5 / st_.inverseInertia[s] * wOld.dot(w);
     return energy;
 }
 
 double Simulation::freeKineticEnergyOfClump(int c) const {
-    const bool shadow = clumpVelPrev_.size() == clumpMass_.size() && (previousKeptAt_ == steps_ || steps_ == 0);
-    const Vec3& v = clumpVel_[c];
-    const Vec3& vOld = shadow ? clumpVelPrev_[c] : v;
+    const bool shadow = st_.clumpPreviousVelocity.size() == st_.clumpMass.size() && (st_.previousKeptAt == st_.steps || st_.steps == 0);
+    const Vec3& v = st_.clumpVelocity[c];
+    const Vec3& vOld = shadow ? st_.clumpPreviousVelocity[c] : v;
     double energy = 0;
     for (int k = 0; k < 3; ++k)
-        if (!(clumpDofs_[c] & (1u << k))) energy += 0.5 * clumpMass_[c] * vOld[k] * v[k];
-    if (!(clumpDofs_[c] & FixRotation)) {
-        const Vec3 pi = clumpQuat_[c].toRotationMatrix().transpose() * clumpAngMom_[c];
-        energy += 0.5 * pi.cwiseProduct(pi).cwiseQuotient(clumpInertia_[c]).sum();
+        if (!(st_.clumpDofs[c] & (1u << k))) energy += 0.5 * st_.clumpMass[c] * vOld[k] * v[k];
+    if (!(st_.clumpDofs[c] & FixRotation)) {
+        const Vec3 pi = st_.clumpOrientation[c].toRotationMatrix().transpose() * st_.clumpAngularMomentum[c];
+        energy += 0.5 * pi.cwiseProduct(pi).cwiseQuotient(st_.clumpInertia[c]).sum();
     }
     return energy;
 }
 
 void Simulation::rebaselineEnergy() {
-    if (!energyStarted_) return;
+    if (!st_.energyStarted) return;
     const EnergyLedger e = energy();
-    initialEnergy_ += e.residual();
-    energyScale_ = 0;
+    st_.initialEnergy += e.residual();
+    st_.energyScale = 0;
 }
 
 void Simulation::setSphereDofs(int s, unsigned mask) {
-    requireIndex(static_cast<std::size_t>(s), radius_.size(), "sphere");
-    dofs_[s] = static_cast<std::uint8_t>(mask & FixAll);
+    requireIndex(static_cast<std::size_t>(s), st_.radius.size(), "sphere");
+    st_.dofs[s] = static_cast<std::uint8_t>(mask & FixAll);
 }
 
 void Simulation::setClumpVelocity(int c, const Vec3& velocity, const Vec3& angularVelocity) {
-    requireIndex(static_cast<std::size_t>(c), clumpMass_.size(), "clump");
+    requireIndex(static_cast<std::size_t>(c), st_.clumpMass.size(), "clump");
     const double before = freeKineticEnergyOfClump(c);
-    clumpVel_[c] = velocity;
-    clumpOmega_[c] = angularVelocity;
-    if (clumpVelPrev_.size() == clumpMass_.size()) clumpVelPrev_[c] = velocity;
-    const Mat3 rotation = clumpQuat_[c].toRotationMatrix();
+    st_.clumpVelocity[c] = velocity;
+    st_.clumpSpin[c] = angularVelocity;
+    if (st_.clumpPreviousVelocity.size() == st_.clumpMass.size()) st_.clumpPreviousVelocity[c] = velocity;
+    const Mat3 rotation = st_.clumpOrientation[c].toRotationMatrix();
     const Vec3 omegaBody = rotation.transpose() * angularVelocity;
-    clumpAngMom_[c] = rotation * clumpInertia_[c].cwiseProduct(omegaBody);
+    st_.clumpAngularMomentum[c] = rotation * st_.clumpInertia[c].cwiseProduct(omegaBody);
     placeClumpMembers(c);
-    if (energyStarted_) boundaryWork_ += freeKineticEnergyOfClump(c) - before;
+    if (st_.energyStarted) st_.boundaryWork += freeKineticEnergyOfClump(c) - before;
 }
 
 void Simulation::setClumpDofs(int c, unsigned mask) {
-    requireIndex(static_cast<std::size_t>(c), clumpMass_.size(), "clump");
-    clumpDofs_[c] = static_cast<std::uint8_t>(mask & FixAll);
+    requireIndex(static_cast<std::size_t>(c), st_.clumpMass.size(), "clump");
+    st_.clumpDofs[c] = static_cast<std::uint8_t>(mask & FixAll);
 }
 
 void Simulation::setClumpExternalLoad(int c, const Vec3& force, const Vec3& torque) {
-    requireIndex(static_cast<std::size_t>(c), clumpMass_.size(), "clump");
+    requireIndex(static_cast<std::size_t>(c), st_.clumpMass.size(), "clump");
     requireFinite(force, "clump load", "force");
     requireFinite(torque, "clump load", "torque");
-    clumpExtForce_[c] = force;
-    clumpExtTorque_[c] = torque;
+    st_.clumpExternalForce[c] = force;
+    st_.clumpExternalTorque[c] = torque;
 }
 
 void Simulation::setClumpLoad(int c, ClumpLoad load) {
-    requireIndex(static_cast<std::size_t>(c), clumpMass_.size(), "clump");
+    requireIndex(static_cast<std::size_t>(c), st_.clumpMass.size(), "clump");
     for (auto& entry : clumpLoads_)
         if (entry.first == c) {
             entry.second = std::move(load);
@@ -308,28 +298,28 @@ void Simulation::setClumpLoad(int c, ClumpLoad load) {
 }
 
 void Simulation::placeClumpMembers(int c) {
-    const Mat3 rotation = clumpQuat_[c].toRotationMatrix();
-    for (int s = clumpBegin_[c]; s < clumpEnd_[c]; ++s) {
-        const Vec3 arm = rotation * memberOffset_[s];
-        pos_[s] = clumpPos_[c] + arm;
-        vel_[s] = clumpVel_[c] + clumpOmega_[c].cross(arm);
-        omega_[s] = clumpOmega_[c];
+    const Mat3 rotation = st_.clumpOrientation[c].toRotationMatrix();
+    for (int s = st_.clumpBegin[c]; s < st_.clumpEnd[c]; ++s) {
+        const Vec3 arm = rotation * st_.memberOffset[s];
+        st_.position[s] = st_.clumpPosition[c] + arm;
+        st_.velocity[s] = st_.clumpVelocity[c] + st_.clumpSpin[c].cross(arm);
+        st_.spin[s] = st_.clumpSpin[c];
     }
 }
 
 void Simulation::rebuildLaws() {
-    const std::size_t m = materials_.size();
+    const std::size_t m = st_.materials.size();
     pairLaw_.assign(m * m, ContactLaw{});
     anyDashpot_ = false;
     for (std::size_t a = 0; a < m; ++a)
         for (std::size_t b = 0; b < m; ++b) {
-            pairLaw_[a * m + b] = combine(materials_[a], materials_[b], settings_.stiffnessConvention);
+            pairLaw_[a * m + b] = combine(st_.materials[a], st_.materials[b], st_.settings.stiffnessConvention);
             anyDashpot_ |= pairLaw_[a * m + b].zetaNormal > 0 || pairLaw_[a * m + b].zetaShear > 0;
         }
-    wallLaw_.assign(walls_.size() * m, ContactLaw{});
-    for (std::size_t w = 0; w < walls_.size(); ++w)
+    wallLaw_.assign(st_.walls.size() * m, ContactLaw{});
+    for (std::size_t w = 0; w < st_.walls.size(); ++w)
         for (std::size_t a = 0; a < m; ++a) {
-            wallLaw_[w * m + a] = combine(materials_[a], walls_[w].material, settings_.stiffnessConvention);
+            wallLaw_[w * m + a] = combine(st_.materials[a], st_.walls[w].material, st_.settings.stiffnessConvention);
             anyDashpot_ |= wallLaw_[w * m + a].zetaNormal > 0 || wallLaw_[w * m + a].zetaShear > 0;
         }
     lawsDirty_ = false;
@@ -338,42 +328,44 @@ void Simulation::rebuildLaws() {
 void Simulation::ensureReady() {
     if (lawsDirty_) rebuildLaws();
     if (ready_) return;
-    if (skin_ <= 0 || settings_.neighbourSkin > 0) {
+    if (st_.skin <= 0 || st_.settings.neighbourSkin > 0) {
         double meanRadius = 0;
-        for (double r : radius_) meanRadius += r;
-        meanRadius = radius_.empty() ? 0.0 : meanRadius / static_cast<double>(radius_.size());
-        skin_ = settings_.neighbourSkin > 0 ? settings_.neighbourSkin : 0.2 * meanRadius;
+        for (double r : st_.radius) meanRadius += r;
+        meanRadius = st_.radius.empty() ? 0.0 : meanRadius / static_cast<double>(st_.radius.size());
+        st_.skin = st_.settings.neighbourSkin > 0 ? st_.settings.neighbourSkin : 0.2 * meanRadius;
     }
     freeSpheres_.clear();
-    for (std::size_t s = 0; s < radius_.size(); ++s)
-        if (clumpOf_[s] < 0) freeSpheres_.push_back(static_cast<std::int32_t>(s));
-    for (std::size_t c = 0; c < clumpMass_.size(); ++c) placeClumpMembers(static_cast<int>(c));
-    if (settings_.trackEnergy) {
-        energyAcc_.resize(radius_.size());
+    for (std::size_t s = 0; s < st_.radius.size(); ++s)
+        if (st_.clump[s] < 0) freeSpheres_.push_back(static_cast<std::int32_t>(s));
+    for (std::size_t c = 0; c < st_.clumpMass.size(); ++c) placeClumpMembers(static_cast<int>(c));
+    if (st_.settings.trackEnergy) {
+        for (auto* column : {&st_.accFriction, &st_.accDashpot, &st_.accBondBreak, &st_.accDamping, &st_.accBoundary})
+            column->resize(st_.radius.size(), 0.0);
         // before the first step the previous state is the current one
-        velPrev_.resize(radius_.size());
-        omegaPrev_.resize(radius_.size());
-        for (std::size_t s = 0; s < radius_.size(); ++s) {
-            velPrev_[s] = vel_[s];
-            omegaPrev_[s] = omega_[s];
+        st_.previousVelocity.resize(st_.radius.size());
+        st_.previousSpin.resize(st_.radius.size());
+        for (std::size_t s = 0; s < st_.radius.size(); ++s) {
+            st_.previousVelocity[s] = st_.velocity[s];
+            st_.previousSpin[s] = st_.spin[s];
         }
-        clumpPosPrev_ = clumpPos_;
-        clumpVelPrev_ = clumpVel_;
-        clumpQuatPrev_ = clumpQuat_;
-        for (Wall& wall : walls_) wall.lastMove.setZero();
+        st_.clumpPreviousPosition = st_.clumpPosition;
+        st_.clumpPreviousVelocity = st_.clumpVelocity;
+        st_.clumpPreviousOrientation = st_.clumpOrientation;
+        for (Wall& wall : st_.walls) wall.lastMove.setZero();
     }
     buildNeighbours();
     ready_ = true;
-    if (!energyStarted_) {
+    if (!st_.energyStarted) {
         // the ledger starts here: nothing has been exchanged yet, whatever a restored state carried
-        energyStarted_ = true;
-        boundaryWork_ = 0;
-        energyScale_ = 0;
-        std::fill(energyAcc_.begin(), energyAcc_.end(), EnergyAccumulator{});
-        std::fill(clumpDampingAcc_.begin(), clumpDampingAcc_.end(), 0.0);
-        std::fill(clumpWorkAcc_.begin(), clumpWorkAcc_.end(), 0.0);
-        initialEnergy_ = 0;
-        initialEnergy_ = energy().mechanical();
+        st_.energyStarted = true;
+        st_.boundaryWork = 0;
+        st_.energyScale = 0;
+        for (auto* column : {&st_.accFriction, &st_.accDashpot, &st_.accBondBreak, &st_.accDamping, &st_.accBoundary})
+            std::fill(column->begin(), column->end(), 0.0);
+        std::fill(st_.clumpDampingAcc.begin(), st_.clumpDampingAcc.end(), 0.0);
+        std::fill(st_.clumpWorkAcc.begin(), st_.clumpWorkAcc.end(), 0.0);
+        st_.initialEnergy = 0;
+        st_.initialEnergy = energy().mechanical();
     }
 }
 
@@ -386,13 +378,13 @@ void Simulation::setTimeStep(double dt, bool allowAboveCritical) {
                          "(0, " + formatNumber(critical) +
                              "]: the critical step of the current contacts and bonds; lower the step or the "
                              "safety factor");
-    dt_ = dt;
-    autoSafety_ = 0;
+    st_.timeStep = dt;
+    st_.timeStepSafety = 0;
 }
 
 void Simulation::setAutomaticTimeStep(double safety) {
     requireInRange(safety, 0.0, 1.0, false, true, "engine", "timeStepSafety");
-    autoSafety_ = safety;
+    st_.timeStepSafety = safety;
     ensureReady();
     refreshTimeStep();
 }
@@ -401,8 +393,8 @@ double Simulation::singleContactTimeStep() const {
     // One contact of the stiffest law against an immovable partner, on the lightest sphere body:
     // lambda = max(kn / m, ks (1/m + r^2/I)) with I = 0.4 m r^2.
     double largest = 0;
-    for (std::size_t s = 0; s < radius_.size(); ++s) {
-        const double invM = clumpOf_[s] >= 0 ? 1.0 / clumpMass_[clumpOf_[s]] : invMass_[s];
+    for (std::size_t s = 0; s < st_.radius.size(); ++s) {
+        const double invM = st_.clump[s] >= 0 ? 1.0 / st_.clumpMass[st_.clump[s]] : st_.inverseMass[s];
         for (const ContactLaw& law : pairLaw_) largest = std::max(largest, std::max(law.kn, 3.5 * law.ks) * invM);
         for (const ContactLaw& law : wallLaw_) largest = std::max(largest, std::max(law.kn, 3.5 * law.ks) * invM);
     }
@@ -411,39 +403,39 @@ double Simulation::singleContactTimeStep() const {
 
 void Simulation::refreshTimeStep() {
     const double critical = criticalTimeStep();
-    if (autoSafety_ > 0) {
-        dt_ = autoSafety_ * (std::isfinite(critical) ? critical : singleContactTimeStep());
-    } else if (dt_ > critical) {
-        ++aboveCritical_;
+    if (st_.timeStepSafety > 0) {
+        st_.timeStep = st_.timeStepSafety * (std::isfinite(critical) ? critical : singleContactTimeStep());
+    } else if (st_.timeStep > critical) {
+        ++st_.stepsAboveCritical;
     }
 }
 
 bool Simulation::pairShearForce(int i, int j, Vec3& shear) const {
     if (i > j) std::swap(i, j);
-    if (pairStart_.empty()) return false;
-    const auto begin = pairJ_.begin() + pairStart_[i], end = pairJ_.begin() + pairStart_[i + 1];
+    if (st_.pairStart.empty()) return false;
+    const auto begin = st_.pairJ.begin() + st_.pairStart[i], end = st_.pairJ.begin() + st_.pairStart[i + 1];
     const auto it = std::lower_bound(begin, end, j);
     if (it == end || *it != j) return false;
-    shear = pairHist_[static_cast<std::size_t>(it - pairJ_.begin())].shear;
+    shear = st_.pairShear[static_cast<std::size_t>(it - st_.pairJ.begin())];
     return true;
 }
 
 Vec3 Simulation::pairForce(int i, int j) const {
     const bool swapped = i > j;
     if (swapped) std::swap(i, j);
-    if (pairStart_.empty()) return Vec3::Zero();
-    const auto begin = pairJ_.begin() + pairStart_[i], end = pairJ_.begin() + pairStart_[i + 1];
+    if (st_.pairStart.empty()) return Vec3::Zero();
+    const auto begin = st_.pairJ.begin() + st_.pairStart[i], end = st_.pairJ.begin() + st_.pairStart[i + 1];
     const auto it = std::lower_bound(begin, end, j);
     if (it == end || *it != j) return Vec3::Zero();
-    const Vec3 f = pairForce_[static_cast<std::size_t>(it - pairJ_.begin())];
+    const Vec3 f = st_.pairForce[static_cast<std::size_t>(it - st_.pairJ.begin())];
     return swapped ? Vec3(-f) : f;
 }
 
 std::vector<std::pair<int, int>> Simulation::candidatePairs() const {
     std::vector<std::pair<int, int>> pairs;
-    if (pairStart_.empty()) return pairs;
-    for (std::size_t i = 0; i + 1 < pairStart_.size(); ++i)
-        for (int p = pairStart_[i]; p < pairStart_[i + 1]; ++p) pairs.emplace_back(static_cast<int>(i), pairJ_[p]);
+    if (st_.pairStart.empty()) return pairs;
+    for (std::size_t i = 0; i + 1 < st_.pairStart.size(); ++i)
+        for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) pairs.emplace_back(static_cast<int>(i), st_.pairJ[p]);
     return pairs;
 }
 

@@ -1,271 +1,340 @@
-// Saving and restoring the complete engine state, and removing spheres from a saved state.
-#include <stdexcept>
+// Saving and restoring the engine state, checking a state against its declaration, and removing
+// spheres or clumps from a saved state. Everything here walks the declaration in State.h, so a column
+// added there is saved, loaded, checked and filtered without an edit here.
 #include "bdem/core/State.h"
 
 #include "bdem/base/Error.h"
+#include "bdem/core/Simulation.h"
 
 #include <algorithm>
+#include <cmath>
+#include <stdexcept>
 
 namespace bdem::core {
 
+const char* tableName(Table table) {
+    switch (table) {
+    case Table::Run: return "run";
+    case Table::Materials: return "materials";
+    case Table::Spheres: return "spheres";
+    case Table::Clumps: return "clumps";
+    case Table::Bonds: return "bonds";
+    case Table::Breaks: return "breaks";
+    case Table::PairRows: return "pair rows";
+    case Table::Pairs: return "pairs";
+    case Table::WallRows: return "wall contact rows";
+    case Table::WallContacts: return "wall contacts";
+    case Table::Walls: return "walls";
+    }
+    return "?";
+}
+
+std::size_t tableRows(const State& s, Table table) {
+    const std::size_t n = s.radius.size();
+    switch (table) {
+    case Table::Run: return 1;
+    case Table::Materials: return s.materials.size();
+    case Table::Spheres: return n;
+    case Table::Clumps: return s.clumpMass.size();
+    case Table::Bonds: return s.bonds.size();
+    case Table::Breaks: return s.breaks.size();
+    case Table::PairRows: return s.prepared ? n + 1 : 0;
+    case Table::Pairs: return s.pairJ.size();
+    case Table::WallRows: return s.prepared ? n + 1 : 0;
+    case Table::WallContacts: return s.wallContactWall.size();
+    case Table::Walls: return s.walls.size();
+    }
+    return 0;
+}
+
 namespace {
+
+bool isNeighbourTable(Table t) {
+    return t == Table::PairRows || t == Table::Pairs || t == Table::WallRows || t == Table::WallContacts;
+}
+
 template <class T>
-void requireSize(const std::vector<T>& v, std::size_t n, const char* table) {
-    if (v.size() != n)
-        throw InputError(std::string("state: table '") + table + "' has " + std::to_string(v.size()) +
-                         " rows where " + std::to_string(n) + " are needed (corrupt or edited state)");
+bool allFinite(const T& v) {
+    if constexpr (std::is_same_v<T, Vec3>) return v.allFinite();
+    else if constexpr (std::is_same_v<T, Quat>) return v.coeffs().allFinite();
+    else if constexpr (std::is_floating_point_v<T>) return std::isfinite(v);
+    else return true;
 }
-void requireIndexIn(std::int64_t index, std::size_t count, const char* what) {
-    if (index < 0 || static_cast<std::size_t>(index) >= count)
-        throw InputError(std::string("state: ") + what + " index " + std::to_string(index) + " outside [0, " +
-                         std::to_string(count) + ") (corrupt or edited state)");
+
+template <class T>
+bool allAbove(const T& v, double bound, bool inclusive) {
+    auto ok = [&](double x) { return inclusive ? x >= bound : x > bound; };
+    if constexpr (std::is_same_v<T, Vec3>) return ok(v.x()) && ok(v.y()) && ok(v.z());
+    else if constexpr (std::is_arithmetic_v<T>) return ok(static_cast<double>(v));
+    else return true;
 }
+
+template <class T>
+std::int64_t asInteger(const T& v) {
+    if constexpr (std::is_enum_v<T>) return static_cast<std::int64_t>(static_cast<std::underlying_type_t<T>>(v));
+    else if constexpr (std::is_integral_v<T>) return static_cast<std::int64_t>(v);
+    else return 0;
+}
+
+template <class T>
+constexpr bool isInteger = std::is_integral_v<T> || std::is_enum_v<T>;
+
+/// Checks one column against its declaration.
+struct ColumnChecker {
+    const State& s;
+    const std::string& source;
+
+    [[noreturn]] void fail(const ColumnInfo& info, const std::string& what) const {
+        throw InputError(source + ": table '" + tableName(info.table) + "', column '" + info.name + "': " + what +
+                         " (a damaged or edited state)");
+    }
+
+    template <class C>
+    void operator()(const C& column) const {
+        const ColumnInfo& info = column.info;
+        if (isNeighbourTable(info.table) && !s.prepared) return; // dropped on loading
+        const std::size_t rows = tableRows(s, info.table), size = columnSize(column);
+        const bool emptyAllowed = info.presence == Presence::Optional;
+        if (size != rows && !(emptyAllowed && size == 0))
+            fail(info, "has " + std::to_string(size) + " rows where the table has " + std::to_string(rows));
+        for (std::size_t k = 0; k < size; ++k) check(info, columnAt(column, k), k);
+    }
+
+    template <class T>
+    void check(const ColumnInfo& info, const T& v, std::size_t k) const {
+        const auto row = [&] { return "row " + std::to_string(k) + " "; };
+        switch (info.check) {
+        case Check::Any: return;
+        case Check::Finite:
+            if (!allFinite(v)) fail(info, row() + "is not a finite number");
+            return;
+        case Check::Positive:
+            if (!allFinite(v) || !allAbove(v, 0.0, false)) fail(info, row() + "must be finite and > 0");
+            return;
+        case Check::NonNegative:
+            if (!allFinite(v) || !allAbove(v, 0.0, true)) fail(info, row() + "must be finite and >= 0");
+            return;
+        case Check::IndexOf:
+        case Check::IndexOrNone:
+            if constexpr (isInteger<T>) {
+                const std::int64_t value = asInteger(v);
+                const auto count = static_cast<std::int64_t>(tableRows(s, info.ref));
+                const bool none = info.check == Check::IndexOrNone && value == -1;
+                if (!none && (value < 0 || value >= count))
+                    fail(info, row() + "is " + std::to_string(value) + ", outside the " + std::to_string(count) +
+                                   " rows of table '" + tableName(info.ref) + "'");
+            }
+            return;
+        case Check::AtMost:
+            if constexpr (isInteger<T>) {
+                const std::int64_t value = asInteger(v);
+                if (value < 0 || value > info.limit)
+                    fail(info, row() + "is " + std::to_string(value) + ", outside [0, " + std::to_string(info.limit) + "]");
+            }
+            return;
+        case Check::RowStarts:
+            if constexpr (isInteger<T>) {
+                const std::int64_t value = asInteger(v);
+                const auto end = static_cast<std::int64_t>(tableRows(s, info.ref));
+                if (k == 0 && value != 0) fail(info, "does not start at 0");
+                if (value < 0 || value > end) fail(info, row() + "is outside [0, " + std::to_string(end) + "]");
+                if (k + 1 == tableRows(s, info.table) && value != end)
+                    fail(info, "ends at " + std::to_string(value) + " where table '" + tableName(info.ref) + "' has " +
+                                   std::to_string(end) + " rows");
+            }
+            return;
+        }
+    }
+};
+
+[[noreturn]] void failStructure(const std::string& source, const std::string& what) {
+    throw InputError(source + ": " + what + " (a damaged or edited state)");
+}
+
+/// What the columns cannot say alone: clump member ranges, sorted CSR rows, facet indices.
+void checkStructure(const State& s, const std::string& source) {
+    const std::size_t n = s.radius.size();
+    for (std::size_t c = 0; c < s.clumpMass.size(); ++c) {
+        const std::int32_t begin = s.clumpBegin[c], end = s.clumpEnd[c];
+        if (end <= begin || static_cast<std::size_t>(end) > n)
+            failStructure(source, "table 'clumps', row " + std::to_string(c) + ": members [" + std::to_string(begin) +
+                                      ", " + std::to_string(end) + ") are not a range of the " + std::to_string(n) +
+                                      " spheres");
+        for (std::int32_t k = begin; k < end; ++k)
+            if (s.clump[k] != static_cast<std::int32_t>(c))
+                failStructure(source, "table 'spheres', column 'clump', row " + std::to_string(k) + ": is " +
+                                          std::to_string(s.clump[k]) + " inside the members of clump " + std::to_string(c));
+    }
+    for (std::size_t k = 0; k < n; ++k)
+        if (s.clump[k] >= 0 && (k < static_cast<std::size_t>(s.clumpBegin[s.clump[k]]) ||
+                                k >= static_cast<std::size_t>(s.clumpEnd[s.clump[k]])))
+            failStructure(source, "table 'spheres', column 'clump', row " + std::to_string(k) +
+                                      ": outside the member range of clump " + std::to_string(s.clump[k]));
+    for (std::size_t b = 0; b < s.bonds.size(); ++b)
+        if (s.bonds[b].i >= s.bonds[b].j)
+            failStructure(source, "table 'bonds', row " + std::to_string(b) + ": sphereI must be below sphereJ");
+    if (!s.prepared) return;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (s.pairStart[i + 1] < s.pairStart[i])
+            failStructure(source, "table 'pair rows', row " + std::to_string(i + 1) + ": decreases");
+        for (std::int32_t p = s.pairStart[i]; p < s.pairStart[i + 1]; ++p)
+            if (s.pairJ[p] <= static_cast<std::int32_t>(i) || (p > s.pairStart[i] && s.pairJ[p] <= s.pairJ[p - 1]))
+                failStructure(source, "table 'pairs', column 'j', row " + std::to_string(p) +
+                                          ": the partners of a sphere must be above it and in increasing order");
+        if (s.wallStart[i + 1] < s.wallStart[i])
+            failStructure(source, "table 'wall contact rows', row " + std::to_string(i + 1) + ": decreases");
+    }
+    for (std::size_t k = 0; k < s.wallContactWall.size(); ++k) {
+        const Wall& wall = s.walls[s.wallContactWall[k]];
+        const std::int32_t facet = s.wallContactFacet[k];
+        const bool ok = wall.kind == WallKind::Plane ? facet == -1
+                                                     : facet >= 0 && static_cast<std::size_t>(facet) < wall.facets.size();
+        if (!ok)
+            failStructure(source, "table 'wall contacts', column 'wallContactFacet', row " + std::to_string(k) + ": facet " +
+                                      std::to_string(facet) + " does not exist on wall '" + wall.name + "'");
+    }
+}
+
+/// Keeps the rows where keep[r] of every column of one structure-of-arrays table.
+struct RowFilter {
+    Table table;
+    const std::vector<bool>& keep;
+    template <class T>
+    void operator()(Column<T> column) const {
+        if (column.info.table != table || column.values.size() != keep.size()) return; // empty optional columns stay empty
+        std::size_t out = 0;
+        for (std::size_t k = 0; k < keep.size(); ++k)
+            if (keep[k]) column.values[out++] = column.values[k];
+        column.values.resize(out);
+    }
+    template <class Row, class T>
+    void operator()(const Field<Row, T>&) const {}
+    template <class T>
+    void operator()(const Value<T>&) const {}
+};
+
+void filterRows(State& s, Table table, const std::vector<bool>& keep) { forEachColumn(s, RowFilter{table, keep}); }
+
+/// Appends a zero row to the filled columns of one table.
+struct Append {
+    Table table;
+    std::size_t rows;
+    template <class T>
+    void operator()(Column<T> column) const {
+        if (column.info.table != table) return;
+        const bool filled = column.info.presence == Presence::Always || (rows > 0 && column.values.size() == rows);
+        if (filled) column.values.push_back(zeroOf<T>());
+    }
+    template <class Row, class T>
+    void operator()(const Field<Row, T>& field) const {
+        if (field.info.table == table) throw std::logic_error("appendRow: table of records; push a record instead");
+    }
+    template <class T>
+    void operator()(const Value<T>&) const {}
+};
+
+/// Empties the optional (ledger) columns.
+struct Clear {
+    template <class T>
+    void operator()(Column<T> column) const {
+        if (column.info.presence == Presence::Optional) column.values.clear();
+    }
+    template <class Row, class T>
+    void operator()(const Field<Row, T>&) const {}
+    template <class T>
+    void operator()(const Value<T>&) const {}
+};
+
+/// Empties the neighbour tables.
+struct Drop {
+    template <class T>
+    void operator()(Column<T> column) const {
+        if (isNeighbourTable(column.info.table)) column.values.clear();
+    }
+    template <class Row, class T>
+    void operator()(const Field<Row, T>&) const {}
+    template <class T>
+    void operator()(const Value<T>&) const {}
+};
+
 } // namespace
+
+void validateState(const State& state, const std::string& source) {
+    forEachColumn(state, ColumnChecker{state, source});
+    checkStructure(state, source);
+}
+
+void appendRow(State& s, Table table) {
+    const std::size_t rows = tableRows(s, table);
+    forEachColumn(s, Append{table, rows});
+}
+
+void clearLedger(State& s) {
+    forEachColumn(s, Clear{});
+    s.energyStarted = false;
+    s.rebaselineEnergy = false;
+    s.previousKeptAt = -1;
+}
+
+void keepClumpRows(State& s, const std::vector<bool>& keep) {
+    if (keep.size() != s.clumpMass.size()) throw std::logic_error("keepClumpRows: one entry per clump is needed");
+    std::vector<std::int32_t> newClump(keep.size(), -1);
+    std::int32_t kept = 0;
+    for (std::size_t c = 0; c < keep.size(); ++c)
+        if (keep[c]) newClump[c] = kept++;
+    filterRows(s, Table::Clumps, keep);
+    for (std::int32_t& c : s.clump)
+        if (c >= 0) c = newClump[c];
+}
 
 State Simulation::saveState() const {
     if (inertiaScaled())
         throw std::logic_error("saveState: the masses are density-scaled; call removeInertiaScaling() first");
-    State s;
-    s.settings = settings_;
-    s.timeStep = dt_;
-    s.timeStepSafety = autoSafety_;
-    s.stepsAboveCritical = aboveCritical_;
-    s.time = time_;
-    s.steps = steps_;
-    s.neighbourBuilds = builds_;
-    s.skin = skin_;
-    s.rebuildPending = needsRebuild_;
+    State s = st_;
     s.prepared = ready_;
-    s.materials = materials_;
-    s.walls = walls_;
-
-    s.position = pos_;
-    s.velocity = vel_;
-    s.spin = omega_;
-    s.force = force_;
-    s.torque = torque_;
-    s.positionAtBuild = ready_ ? posAtBuild_ : pos_;
-    s.memberOffset = memberOffset_;
-    s.radius = radius_;
-    s.mass = sphereMass_;
-    s.inverseMass = invMass_;
-    s.inverseInertia = invInertia_;
-    s.material = material_;
-    s.clump = clumpOf_;
-    s.group = group_;
-    s.dofs = dofs_;
-
-    s.clumpPosition = clumpPos_;
-    s.clumpVelocity = clumpVel_;
-    s.clumpSpin = clumpOmega_;
-    s.clumpAngularMomentum = clumpAngMom_;
-    s.clumpInertia = clumpInertia_;
-    s.clumpForce = clumpForce_;
-    s.clumpTorque = clumpTorque_;
-    s.clumpExternalForce = clumpExtForce_;
-    s.clumpExternalTorque = clumpExtTorque_;
-    s.clumpOrientation = clumpQuat_;
-    s.clumpMass = clumpMass_;
-    s.clumpDofs = clumpDofs_;
-    s.clumpBegin = clumpBegin_;
-    s.clumpEnd = clumpEnd_;
-
-    s.bonds = bonds_;
-    s.breaks = breaks_;
-
-    if (ready_) {
-        s.pairStart = pairStart_;
-        s.pairJ = pairJ_;
-        const std::size_t pairs = pairJ_.size();
-        s.pairBond.resize(pairs);
-        s.pairTouching.resize(pairs);
-        s.pairShear.resize(pairs);
-        s.pairRootEffectiveMass.resize(pairs);
-        for (std::size_t p = 0; p < pairs; ++p) {
-            s.pairBond[p] = pairHist_[p].bond;
-            s.pairTouching[p] = pairHist_[p].touching;
-            s.pairShear[p] = pairHist_[p].shear;
-            s.pairRootEffectiveMass[p] = pairHist_[p].rootEffectiveMass;
-        }
-        s.pairForce = pairForce_;
-        s.pairTorqueJ = pairTorqueJ_;
-        s.wallStart = wallStart_;
-        for (const WallContact& c : wallContacts_) {
-            s.wallContactWall.push_back(c.wall);
-            s.wallContactFacet.push_back(c.facet);
-            s.wallContactShear.push_back(c.shear);
-            s.wallContactForce.push_back(c.force);
-        }
+    if (!ready_) {
+        // the neighbour tables are stale until the next step rebuilds them
+        s.positionAtBuild = s.position;
+        forEachColumn(s, Drop{});
     }
-
-    s.energyStarted = energyStarted_;
-    s.initialEnergy = initialEnergy_;
-    s.boundaryWork = boundaryWork_;
-    s.energyScale = energyScale_;
-    s.previousKeptAt = previousKeptAt_;
-    s.previousVelocity = velPrev_;
-    s.previousSpin = omegaPrev_;
-    s.clumpPreviousPosition = clumpPosPrev_;
-    s.clumpPreviousVelocity = clumpVelPrev_;
-    s.clumpPreviousOrientation = clumpQuatPrev_;
-    for (const EnergyAccumulator& a : energyAcc_) {
-        s.accFriction.push_back(a.friction);
-        s.accDashpot.push_back(a.dashpot);
-        s.accBondBreak.push_back(a.bondBreak);
-        s.accDamping.push_back(a.damping);
-        s.accBoundary.push_back(a.boundary);
-    }
-    s.clumpDampingAcc = clumpDampingAcc_;
-    s.clumpWorkAcc = clumpWorkAcc_;
     return s;
 }
 
 void Simulation::loadState(const State& s) {
-    clumpLoads_.clear();
-    sphereScale_.clear();
-    clumpScale_.clear();
-    const std::size_t n = s.radius.size(), nc = s.clumpMass.size();
-    for (const auto* v : {&s.position, &s.velocity, &s.spin, &s.force, &s.torque, &s.positionAtBuild, &s.memberOffset})
-        requireSize(*v, n, "spheres");
-    for (const auto* v : {&s.mass, &s.inverseMass, &s.inverseInertia}) requireSize(*v, n, "spheres");
-    for (const auto* v : {&s.material, &s.clump, &s.group}) requireSize(*v, n, "spheres");
-    requireSize(s.dofs, n, "spheres");
-    for (const auto* v : {&s.clumpPosition, &s.clumpVelocity, &s.clumpSpin, &s.clumpAngularMomentum, &s.clumpInertia,
-                          &s.clumpForce, &s.clumpTorque, &s.clumpExternalForce, &s.clumpExternalTorque})
-        requireSize(*v, nc, "clumps");
-    requireSize(s.clumpOrientation, nc, "clumps");
-    requireSize(s.clumpDofs, nc, "clumps");
-    requireSize(s.clumpBegin, nc, "clumps");
-    requireSize(s.clumpEnd, nc, "clumps");
-    requireSize(s.clumpDampingAcc, nc, "clumps");
-    requireSize(s.clumpWorkAcc, nc, "clumps");
-    for (std::size_t k = 0; k < n; ++k) {
-        requireIndexIn(s.material[k], s.materials.size(), "material");
-        if (s.clump[k] >= 0) requireIndexIn(s.clump[k], nc, "clump");
-    }
-    for (std::size_t c = 0; c < nc; ++c) {
-        requireIndexIn(s.clumpBegin[c], n, "clump member");
-        requireIndexIn(s.clumpEnd[c] - 1, n, "clump member");
-    }
-    for (const Bond& b : s.bonds) {
-        requireIndexIn(b.i, n, "bond sphere");
-        requireIndexIn(b.j, n, "bond sphere");
-    }
-    if (s.prepared) {
-        requireSize(s.pairStart, n + 1, "pair rows");
-        const std::size_t pairs = s.pairJ.size();
-        if (s.pairStart.back() != static_cast<std::int32_t>(pairs))
-            throw InputError("state: pair rows and pair table disagree (corrupt or edited state)");
-        requireSize(s.pairBond, pairs, "pairs");
-        requireSize(s.pairTouching, pairs, "pairs");
-        requireSize(s.pairShear, pairs, "pairs");
-        requireSize(s.pairForce, pairs, "pairs");
-        requireSize(s.pairTorqueJ, pairs, "pairs");
-        requireSize(s.pairRootEffectiveMass, pairs, "pairs");
-        for (std::int32_t j : s.pairJ) requireIndexIn(j, n, "pair sphere");
-        requireSize(s.wallStart, n + 1, "wall contact rows");
-        const std::size_t wc = s.wallContactWall.size();
-        if (s.wallStart.back() != static_cast<std::int32_t>(wc))
-            throw InputError("state: wall contact rows and table disagree (corrupt or edited state)");
-        requireSize(s.wallContactFacet, wc, "wall contacts");
-        requireSize(s.wallContactShear, wc, "wall contacts");
-        requireSize(s.wallContactForce, wc, "wall contacts");
-        for (std::int32_t w : s.wallContactWall) requireIndexIn(w, s.walls.size(), "wall");
-    }
-
+    validateState(s);
     *this = Simulation();
     setSettings(s.settings);
-    dt_ = s.timeStep;
-    autoSafety_ = s.timeStepSafety;
-    aboveCritical_ = s.stepsAboveCritical;
-    time_ = s.time;
-    steps_ = s.steps;
-    builds_ = s.neighbourBuilds;
-    skin_ = s.skin;
-    needsRebuild_ = s.rebuildPending;
-    materials_ = s.materials;
-    walls_ = s.walls;
-
-    pos_ = s.position;
-    vel_ = s.velocity;
-    omega_ = s.spin;
-    force_ = s.force;
-    torque_ = s.torque;
-    posAtBuild_ = s.positionAtBuild;
-    memberOffset_ = s.memberOffset;
-    radius_ = s.radius;
-    sphereMass_ = s.mass;
-    invMass_ = s.inverseMass;
-    invInertia_ = s.inverseInertia;
-    material_ = s.material;
-    clumpOf_ = s.clump;
-    group_ = s.group;
-    dofs_ = s.dofs;
-
-    clumpPos_ = s.clumpPosition;
-    clumpVel_ = s.clumpVelocity;
-    clumpOmega_ = s.clumpSpin;
-    clumpAngMom_ = s.clumpAngularMomentum;
-    clumpInertia_ = s.clumpInertia;
-    clumpForce_ = s.clumpForce;
-    clumpTorque_ = s.clumpTorque;
-    clumpExtForce_ = s.clumpExternalForce;
-    clumpExtTorque_ = s.clumpExternalTorque;
-    clumpQuat_ = s.clumpOrientation;
-    clumpMass_ = s.clumpMass;
-    clumpDofs_ = s.clumpDofs;
-    clumpBegin_ = s.clumpBegin;
-    clumpEnd_ = s.clumpEnd;
-
-    bonds_ = s.bonds;
-    breaks_ = s.breaks;
-    for (const BondBreak& b : breaks_) (b.mode == BondState::BrokenShear ? brokenShear_ : brokenTension_)++;
+    st_ = s;
+    st_.rebaselineEnergy = false;
+    const std::size_t n = st_.radius.size();
+    for (const BondBreak& b : st_.breaks) (b.mode == BondState::BrokenShear ? brokenShear_ : brokenTension_)++;
     bondPartners_.assign(n, {});
-    for (const Bond& b : bonds_) bondPartners_[b.i].push_back(b.j);
+    for (const Bond& b : st_.bonds) bondPartners_[b.i].push_back(b.j);
     for (std::size_t k = 0; k < n; ++k)
-        if (clumpOf_[k] < 0) freeSpheres_.push_back(static_cast<std::int32_t>(k));
-
-    energyStarted_ = s.energyStarted;
-    initialEnergy_ = s.initialEnergy;
-    boundaryWork_ = s.boundaryWork;
-    energyScale_ = s.energyScale;
-    previousKeptAt_ = s.previousKeptAt;
-    velPrev_ = s.previousVelocity;
-    omegaPrev_ = s.previousSpin;
-    clumpPosPrev_ = s.clumpPreviousPosition;
-    clumpVelPrev_ = s.clumpPreviousVelocity;
-    clumpQuatPrev_ = s.clumpPreviousOrientation;
-    energyAcc_.resize(s.accFriction.size());
-    for (std::size_t k = 0; k < energyAcc_.size(); ++k)
-        energyAcc_[k] = EnergyAccumulator{s.accFriction.at(k), s.accDashpot.at(k), s.accBondBreak.at(k),
-                                          s.accDamping.at(k), s.accBoundary.at(k)};
-    clumpDampingAcc_ = s.clumpDampingAcc;
-    clumpWorkAcc_ = s.clumpWorkAcc;
-
+        if (st_.clump[k] < 0) freeSpheres_.push_back(static_cast<std::int32_t>(k));
     rebuildLaws();
-    if (!s.prepared) return; // the first step prepares everything, as for a new scene
-
-    pairStart_ = s.pairStart;
-    pairJ_ = s.pairJ;
-    const std::size_t pairs = pairJ_.size();
-    pairHist_.resize(pairs);
-    for (std::size_t p = 0; p < pairs; ++p)
-        pairHist_[p] = PairHistory{s.pairShear[p], s.pairBond[p], s.pairTouching[p], s.pairRootEffectiveMass[p]};
-    pairForce_ = s.pairForce;
-    pairTorqueJ_ = s.pairTorqueJ;
+    if (!s.prepared) {
+        // the first step prepares everything, as for a new scene
+        st_.prepared = false;
+        return;
+    }
+    // A state saved while the ledger was off has none of its columns: the ledger starts afresh at the
+    // next step, which prepares the run again (as switching the ledger on does).
+    const bool ledgerComplete = st_.previousVelocity.size() == n && st_.accFriction.size() == n &&
+                                st_.clumpPreviousPosition.size() == st_.clumpMass.size();
+    if (st_.settings.trackEnergy && !ledgerComplete && n > 0) {
+        clearLedger(st_);
+        return;
+    }
+    const std::size_t pairs = st_.pairJ.size();
     revStart_.assign(n + 1, 0);
-    for (std::size_t p = 0; p < pairs; ++p) ++revStart_[pairJ_[p] + 1];
+    for (std::size_t p = 0; p < pairs; ++p) ++revStart_[st_.pairJ[p] + 1];
     for (std::size_t k = 0; k < n; ++k) revStart_[k + 1] += revStart_[k];
     revPair_.resize(pairs);
     {
         std::vector<std::int32_t> fill(revStart_.begin(), revStart_.end() - 1);
-        for (std::size_t p = 0; p < pairs; ++p) revPair_[fill[pairJ_[p]]++] = static_cast<std::int32_t>(p);
+        for (std::size_t p = 0; p < pairs; ++p) revPair_[fill[st_.pairJ[p]]++] = static_cast<std::int32_t>(p);
     }
-    wallStart_ = s.wallStart;
-    wallContacts_.resize(s.wallContactWall.size());
-    for (std::size_t k = 0; k < wallContacts_.size(); ++k)
-        wallContacts_[k] = WallContact{s.wallContactWall[k], s.wallContactFacet[k], s.wallContactShear[k],
-                                       s.wallContactForce[k]};
     balanceWork();
     ready_ = true;
     if (s.rebaselineEnergy) rebaselineEnergy();
@@ -285,73 +354,13 @@ State keepSpheres(const State& in, const std::vector<bool>& keep) {
         if (keep[k]) newIndex[k] = kept++;
 
     State out = in;
-    auto filter = [&](auto& column, const auto& source) {
-        column.clear();
-        for (std::size_t k = 0; k < n; ++k)
-            if (keep[k]) column.push_back(source[k]);
-    };
-    filter(out.position, in.position);
-    filter(out.velocity, in.velocity);
-    filter(out.spin, in.spin);
-    filter(out.force, in.force);
-    filter(out.torque, in.torque);
-    filter(out.positionAtBuild, in.positionAtBuild);
-    filter(out.memberOffset, in.memberOffset);
-    filter(out.radius, in.radius);
-    filter(out.mass, in.mass);
-    filter(out.inverseMass, in.inverseMass);
-    filter(out.inverseInertia, in.inverseInertia);
-    filter(out.material, in.material);
-    filter(out.group, in.group);
-    filter(out.dofs, in.dofs);
-    if (!in.previousVelocity.empty()) filter(out.previousVelocity, in.previousVelocity);
-    if (!in.previousSpin.empty()) filter(out.previousSpin, in.previousSpin);
-    if (!in.accFriction.empty()) {
-        filter(out.accFriction, in.accFriction);
-        filter(out.accDashpot, in.accDashpot);
-        filter(out.accBondBreak, in.accBondBreak);
-        filter(out.accDamping, in.accDamping);
-        filter(out.accBoundary, in.accBoundary);
-    }
+    filterRows(out, Table::Spheres, keep);
 
-    // clumps
-    std::vector<std::int32_t> newClump(in.clumpMass.size(), -1);
-    std::int32_t keptClumps = 0;
-    for (std::size_t c = 0; c < in.clumpMass.size(); ++c)
-        if (keep[in.clumpBegin[c]]) newClump[c] = keptClumps++;
-    auto filterClumps = [&](auto& column, const auto& source) {
-        if (source.empty()) return;
-        column.clear();
-        for (std::size_t c = 0; c < in.clumpMass.size(); ++c)
-            if (newClump[c] >= 0) column.push_back(source[c]);
-    };
-    filterClumps(out.clumpPosition, in.clumpPosition);
-    filterClumps(out.clumpVelocity, in.clumpVelocity);
-    filterClumps(out.clumpSpin, in.clumpSpin);
-    filterClumps(out.clumpAngularMomentum, in.clumpAngularMomentum);
-    filterClumps(out.clumpInertia, in.clumpInertia);
-    filterClumps(out.clumpForce, in.clumpForce);
-    filterClumps(out.clumpTorque, in.clumpTorque);
-    filterClumps(out.clumpExternalForce, in.clumpExternalForce);
-    filterClumps(out.clumpExternalTorque, in.clumpExternalTorque);
-    filterClumps(out.clumpOrientation, in.clumpOrientation);
-    filterClumps(out.clumpMass, in.clumpMass);
-    filterClumps(out.clumpDofs, in.clumpDofs);
-    filterClumps(out.clumpDampingAcc, in.clumpDampingAcc);
-    filterClumps(out.clumpWorkAcc, in.clumpWorkAcc);
-    filterClumps(out.clumpPreviousPosition, in.clumpPreviousPosition);
-    filterClumps(out.clumpPreviousVelocity, in.clumpPreviousVelocity);
-    filterClumps(out.clumpPreviousOrientation, in.clumpPreviousOrientation);
-    out.clumpBegin.clear();
-    out.clumpEnd.clear();
-    for (std::size_t c = 0; c < in.clumpMass.size(); ++c)
-        if (newClump[c] >= 0) {
-            out.clumpBegin.push_back(newIndex[in.clumpBegin[c]]);
-            out.clumpEnd.push_back(newIndex[in.clumpEnd[c] - 1] + 1);
-        }
-    out.clump.clear();
-    for (std::size_t k = 0; k < n; ++k)
-        if (keep[k]) out.clump.push_back(in.clump[k] >= 0 ? newClump[in.clump[k]] : -1);
+    std::vector<bool> keepClump(in.clumpMass.size());
+    for (std::size_t c = 0; c < keepClump.size(); ++c) keepClump[c] = keep[in.clumpBegin[c]];
+    keepClumpRows(out, keepClump);
+    for (std::int32_t& first : out.clumpBegin) first = newIndex[first];
+    for (std::int32_t& end : out.clumpEnd) end = newIndex[end - 1] + 1;
 
     // bonds and their break records
     std::vector<std::int32_t> newBond(in.bonds.size(), -1);
@@ -378,44 +387,32 @@ State keepSpheres(const State& in, const std::vector<bool>& keep) {
     // What left took its energy with it: the ledger starts afresh from what stays.
     if (in.prepared) out.rebaselineEnergy = true;
     else out.energyStarted = false;
+    if (!in.prepared) return out;
 
     // candidate pairs and wall contacts keep their history
-    if (in.prepared) {
-        out.pairStart.assign(1, 0);
-        out.pairJ.clear();
-        out.pairBond.clear();
-        out.pairTouching.clear();
-        out.pairShear.clear();
-        out.pairForce.clear();
-        out.pairTorqueJ.clear();
-        out.pairRootEffectiveMass.clear();
-        out.wallStart.assign(1, 0);
-        out.wallContactWall.clear();
-        out.wallContactFacet.clear();
-        out.wallContactShear.clear();
-        out.wallContactForce.clear();
-        for (std::size_t i = 0; i < n; ++i) {
-            if (!keep[i]) continue;
-            for (int p = in.pairStart[i]; p < in.pairStart[i + 1]; ++p) {
-                if (!keep[in.pairJ[p]]) continue;
-                out.pairJ.push_back(newIndex[in.pairJ[p]]);
-                out.pairBond.push_back(in.pairBond[p] >= 0 ? newBond[in.pairBond[p]] : -1);
-                out.pairTouching.push_back(in.pairTouching[p]);
-                out.pairShear.push_back(in.pairShear[p]);
-                out.pairForce.push_back(in.pairForce[p]);
-                out.pairTorqueJ.push_back(in.pairTorqueJ[p]);
-                out.pairRootEffectiveMass.push_back(in.pairRootEffectiveMass[p]);
+    std::vector<bool> keepPair(in.pairJ.size()), keepWallContact(in.wallContactWall.size());
+    out.pairStart.assign(1, 0);
+    out.wallStart.assign(1, 0);
+    std::int32_t pairsKept = 0, wallContactsKept = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!keep[i]) continue;
+        for (int p = in.pairStart[i]; p < in.pairStart[i + 1]; ++p)
+            if (keep[in.pairJ[p]]) {
+                keepPair[p] = true;
+                ++pairsKept;
             }
-            out.pairStart.push_back(static_cast<std::int32_t>(out.pairJ.size()));
-            for (int k = in.wallStart[i]; k < in.wallStart[i + 1]; ++k) {
-                out.wallContactWall.push_back(in.wallContactWall[k]);
-                out.wallContactFacet.push_back(in.wallContactFacet[k]);
-                out.wallContactShear.push_back(in.wallContactShear[k]);
-                out.wallContactForce.push_back(in.wallContactForce[k]);
-            }
-            out.wallStart.push_back(static_cast<std::int32_t>(out.wallContactWall.size()));
+        for (int k = in.wallStart[i]; k < in.wallStart[i + 1]; ++k) {
+            keepWallContact[k] = true;
+            ++wallContactsKept;
         }
+        out.pairStart.push_back(pairsKept);
+        out.wallStart.push_back(wallContactsKept);
     }
+    filterRows(out, Table::Pairs, keepPair);
+    filterRows(out, Table::WallContacts, keepWallContact);
+    for (std::int32_t& j : out.pairJ) j = newIndex[j];
+    for (std::int32_t& b : out.pairBond)
+        if (b >= 0) b = newBond[b];
     return out;
 }
 

@@ -4,6 +4,7 @@
 #include "Geometry.h"
 #include "bdem/base/Error.h"
 #include "bdem/base/Progress.h"
+#include "bdem/core/ContactForces.h"
 #include "bdem/core/Simulation.h"
 
 #include <omp.h>
@@ -22,58 +23,43 @@ namespace {
     return 0.0;
 }
 
-/// Rotate a stored shear force into the current contact plane and with the pair's spin about the normal,
-/// keeping its magnitude (an incremental shear spring must not grow or shrink under rigid rotation).
-[[gnu::always_inline]] inline void rotateShearIntoPlane(Vec3& shear, const Vec3& n, double spinAboutNormal, double dt) {
-    const double before = shear.squaredNorm();
-    if (before == 0.0) return;
-    shear -= shear.dot(n) * n;
-    shear += (spinAboutNormal * dt) * n.cross(shear);
-    const double after = shear.squaredNorm();
-    if (after > 0.0) shear *= std::sqrt(before / after);
-}
-
 struct EnergyTally {
     double friction = 0, dashpot = 0, bondBreak = 0;
 };
 
-/// Result of one unbonded linear contact: the force on body i.
+/// An unbonded contact from the law's parts: shear increment, Coulomb cap, dashpots. `shear` is the
+/// stored spring force (updated), `shearTotal` the shear force with the dashpot; returns the force on i.
 template <bool kDashpot, bool kEnergy>
-[[gnu::always_inline]] inline Vec3 frictionalContact(const Vec3& n, double overlap, const Vec3& vRel, double spin, const ContactLaw& law,
-                              double rootEffectiveMass, double dt, Vec3& shear, Vec3& shearTotal,
-                              EnergyTally& tally) {
+[[gnu::always_inline]] inline Vec3 slidingContact(const Vec3& n, double overlap, const Vec3& vRel, double spin,
+                                                  const ContactLaw& law, double rootEffectiveMass, double dt, Vec3& shear,
+                                                  Vec3& shearTotal, EnergyTally& tally) {
     const double vn = vRel.dot(n);
     const Vec3 vt = vRel - vn * n;
-    rotateShearIntoPlane(shear, n, spin, dt);
-    shear += (law.ks * dt) * vt;
-    double normal = law.kn * overlap; // compressive magnitude
+    contact::rotateShearIntoPlane(shear, n, spin, dt);
+    contact::addShearIncrement(shear, law.ks, dt, vt);
+    double normal = contact::normalSpring(law.kn, overlap);
     const double limit = law.mu * normal;
-    const double s2 = shear.squaredNorm();
-    if (s2 > limit * limit) {
-        const double magnitude = std::sqrt(s2);
-        if constexpr (kEnergy)
-            if (law.ks > 0) tally.friction += limit * (magnitude - limit) / law.ks;
-        shear *= limit / magnitude;
-    }
+    const double before = contact::coulombCap(shear, limit);
+    if constexpr (kEnergy)
+        if (before >= 0) tally.friction += contact::slipWork(before, limit, law.ks);
     shearTotal = shear;
     if constexpr (kDashpot) {
-        const double cn = law.dashpotNormal * rootEffectiveMass;
-        const double cs = law.dashpotShear * rootEffectiveMass;
-        normal -= cn * vn;
-        shearTotal += cs * vt;
-        if constexpr (kEnergy) tally.dashpot += (cn * vn * vn + cs * vt.squaredNorm()) * dt;
+        const contact::Viscous viscous = contact::dashpots(law, rootEffectiveMass, vn, vt);
+        normal -= viscous.normal;
+        shearTotal += viscous.shear;
+        if constexpr (kEnergy) tally.dashpot += viscous.power * dt;
     }
-    return shearTotal - normal * n;
+    return contact::contactForce(normal, shearTotal, n);
 }
 
 } // namespace
 
 template <bool kBonds, bool kDashpot, bool kEnergy>
 void Simulation::computePairForces() {
-    const std::size_t materialCount = materials_.size();
-    const double dt = dt_;
-    const double maxOverlap = settings_.maxOverlapRatio;
-    const int threads = settings_.threads;
+    const std::size_t materialCount = st_.materials.size();
+    const double dt = st_.timeStep;
+    const double maxOverlap = st_.settings.maxOverlapRatio;
+    const int threads = st_.settings.threads;
     alarms_.assign(static_cast<std::size_t>(threads), OverlapAlarm{});
     std::vector<std::vector<BondBreak>> threadBreaks(kBonds ? threads : 0);
 
@@ -83,142 +69,138 @@ void Simulation::computePairForces() {
         OverlapAlarm alarm;
         const auto [rowBegin, rowEnd] = rowsOf(forceSplit_, t, omp_get_num_threads());
         for (std::size_t i = rowBegin; i < rowEnd; ++i) {
-            const Vec3 xi = pos_[i], vi = vel_[i], wi = omega_[i];
-            const double ri = radius_[i];
-            const double rootMi = kDashpot ? std::sqrt(sphereMass_[i]) : 0.0;
-            const ContactLaw* lawRow = &pairLaw_[static_cast<std::size_t>(material_[i]) * materialCount];
+            const Vec3 xi = st_.position[i], vi = st_.velocity[i], wi = st_.spin[i];
+            const double ri = st_.radius[i];
+            const double rootMi = kDashpot ? std::sqrt(st_.mass[i]) : 0.0;
+            const ContactLaw* lawRow = &pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount];
             Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
             EnergyTally tally;
-            for (int p = pairStart_[i]; p < pairStart_[i + 1]; ++p) {
-                const std::int32_t j = pairJ_[p];
-                const Vec3 d = pos_[j] - xi;
+            for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
+                const std::int32_t j = st_.pairJ[p];
+                const Vec3 d = st_.position[j] - xi;
                 const double dist2 = d.squaredNorm();
-                const double rj = radius_[j];
+                const double rj = st_.radius[j];
                 const double reach = ri + rj;
-                PairHistory& hist = pairHist_[p];
-                const bool bonded = kBonds && hist.bond >= 0;
+                Vec3& shear = st_.pairShear[p];
+                std::int32_t& bondIndex = st_.pairBond[p];
+                std::int32_t& touching = st_.pairTouching[p];
+                const bool bonded = kBonds && bondIndex >= 0;
+                // the contact opened (or stays open): its shear spring lets go of what it held
+                const auto open = [&] {
+                    touching = 0;
+                    shear.setZero();
+                    st_.pairForce[p].setZero();
+                    st_.pairTorqueJ[p].setZero();
+                };
                 if (!bonded && dist2 >= reach * reach) {
-                    if (hist.touching) {
-                        if constexpr (kEnergy) {
-                            const double ks = lawRow[material_[j]].ks;
-                            if (ks > 0) tally.friction += 0.5 * hist.shear.squaredNorm() / ks;
-                        }
-                        hist.touching = 0;
-                        hist.shear.setZero();
-                        pairForce_[p].setZero();
-                        pairTorqueJ_[p].setZero();
+                    if (touching) {
+                        if constexpr (kEnergy) tally.friction += contact::shearSpringEnergy(shear, lawRow[st_.material[j]].ks);
+                        open();
                     }
                     continue;
                 }
-                hist.touching = 1;
+                touching = 1;
                 const double dist = std::sqrt(dist2);
                 const Vec3 nrm = d * (1.0 / dist);
                 const double overlap = reach - dist;
                 if (overlap > maxOverlap * std::min(ri, rj) && overlap / std::min(ri, rj) > alarm.ratio)
                     alarm = OverlapAlarm{static_cast<int>(i), j, overlap / std::min(ri, rj)};
                 const double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
-                const Vec3 vRel = (vel_[j] - omega_[j].cross(aj * nrm)) - (vi + wi.cross(ai * nrm));
-                const double spin = 0.5 * (wi + omega_[j]).dot(nrm);
-                const ContactLaw& law = lawRow[material_[j]];
+                const Vec3 vRel = (st_.velocity[j] - st_.spin[j].cross(aj * nrm)) - (vi + wi.cross(ai * nrm));
+                const double spin = 0.5 * (wi + st_.spin[j]).dot(nrm);
+                const ContactLaw& law = lawRow[st_.material[j]];
                 Vec3 f, shearTotal;
-                if (bonded) {
+                if (!bonded) {
+                    f = slidingContact<kDashpot, kEnergy>(nrm, overlap, vRel, spin, law, st_.pairRootEffectiveMass[p], dt,
+                                                          shear, shearTotal, tally);
+                } else {
                     // Contact bond: no slip, carries tension, breaks in tension or shear.
-                    Bond& bond = bonds_[hist.bond];
-                    rotateShearIntoPlane(hist.shear, nrm, spin, dt);
                     const double vn = vRel.dot(nrm);
-                    hist.shear += (law.ks * dt) * (vRel - vn * nrm);
-                    const double normal = law.kn * overlap; // negative in tension
-                    const double shearMagnitude = hist.shear.norm();
-                    const bool tension = -normal >= bond.strength.normal;
-                    const bool sheared = !tension && shearMagnitude >= bond.strength.shear;
-                    if (tension || sheared) {
+                    const Vec3 vt = vRel - vn * nrm;
+                    contact::rotateShearIntoPlane(shear, nrm, spin, dt);
+                    contact::addShearIncrement(shear, law.ks, dt, vt);
+                    double normal = contact::normalSpring(law.kn, overlap);
+                    Bond& bond = st_.bonds[bondIndex];
+                    const double shearMagnitude = shear.norm();
+                    const contact::BondFate fate = contact::bondFate(normal, shearMagnitude, bond.strength);
+                    if (fate != contact::BondFate::Holds) {
                         BondBreak record;
-                        record.time = time_;
-                        record.step = steps_;
-                        record.bond = hist.bond;
+                        record.time = st_.time;
+                        record.step = st_.steps;
+                        record.bond = bondIndex;
                         record.sphereI = static_cast<std::int32_t>(i);
                         record.sphereJ = j;
-                        record.group = group_[i];
-                        record.mode = tension ? BondState::BrokenTension : BondState::BrokenShear;
+                        record.group = st_.group[i];
+                        record.mode = fate == contact::BondFate::BreaksInTension ? BondState::BrokenTension
+                                                                                 : BondState::BrokenShear;
                         record.position = xi + ai * nrm;
                         record.normalForce = normal;
                         record.shearForce = shearMagnitude;
                         threadBreaks[t].push_back(record);
                         bond.state = record.mode;
-                        hist.bond = -1;
-                        if (tension || overlap <= 0) {
+                        bondIndex = -1;
+                        if (fate == contact::BondFate::BreaksInTension || overlap <= 0) {
                             if constexpr (kEnergy)
-                                tally.bondBreak += 0.5 * normal * normal / law.kn +
-                                                   (law.ks > 0 ? 0.5 * hist.shear.squaredNorm() / law.ks : 0.0);
-                            hist.shear.setZero();
-                            hist.touching = 0;
-                            pairForce_[p].setZero();
-                            pairTorqueJ_[p].setZero();
+                                tally.bondBreak +=
+                                    contact::normalSpringEnergy(law.kn, overlap) + contact::shearSpringEnergy(shear, law.ks);
+                            open();
                             continue;
                         }
-                        // Broken in shear while in compression: from now on an ordinary frictional contact.
+                        // Broken in shear while in compression: from now on an ordinary frictional contact,
+                        // and the spring energy above the Coulomb limit is released with the bond.
                         const double limit = law.mu * normal;
-                        if (shearMagnitude > limit) {
-                            if constexpr (kEnergy)
-                                if (law.ks > 0)
-                                    tally.bondBreak += 0.5 * (shearMagnitude * shearMagnitude - limit * limit) / law.ks;
-                            hist.shear *= limit / shearMagnitude;
-                        }
+                        const double before = contact::coulombCap(shear, limit);
+                        if constexpr (kEnergy)
+                            if (before >= 0 && law.ks > 0) tally.bondBreak += 0.5 * (before * before - limit * limit) / law.ks;
                     }
-                    shearTotal = hist.shear;
-                    double normalTotal = normal;
+                    shearTotal = shear;
                     if constexpr (kDashpot) {
-                        const double root = hist.rootEffectiveMass;
-                        const double cn = law.dashpotNormal * root;
-                        const double cs = law.dashpotShear * root;
-                        const Vec3 vt = vRel - vn * nrm;
-                        normalTotal -= cn * vn;
-                        shearTotal += cs * vt;
-                        if constexpr (kEnergy) tally.dashpot += (cn * vn * vn + cs * vt.squaredNorm()) * dt;
+                        const contact::Viscous viscous = contact::dashpots(law, st_.pairRootEffectiveMass[p], vn, vt);
+                        normal -= viscous.normal;
+                        shearTotal += viscous.shear;
+                        if constexpr (kEnergy) tally.dashpot += viscous.power * dt;
                     }
-                    f = shearTotal - normalTotal * nrm;
-                } else {
-                    f = frictionalContact<kDashpot, kEnergy>(nrm, overlap, vRel, spin, law, hist.rootEffectiveMass,
-                                                             dt, hist.shear, shearTotal, tally);
+                    f = contact::contactForce(normal, shearTotal, nrm);
                 }
                 const Vec3 moment = nrm.cross(shearTotal);
                 fi += f;
                 ti += ai * moment;
-                pairForce_[p] = f;
-                pairTorqueJ_[p] = aj * moment;
+                st_.pairForce[p] = f;
+                st_.pairTorqueJ[p] = aj * moment;
             }
             // walls: the wall is body j with infinite mass
-            for (int k = wallStart_[i]; k < wallStart_[i + 1]; ++k) {
-                WallContact& contact = wallContacts_[k];
-                const Wall& wall = walls_[contact.wall];
-                const detail::WallGeometry geometry = detail::wallContactGeometry(wall, contact.facet, xi);
+            for (int k = st_.wallStart[i]; k < st_.wallStart[i + 1]; ++k) {
+                const std::int32_t contactWall = st_.wallContactWall[k];
+                Vec3& contactShear = st_.wallContactShear[k];
+                Vec3& contactForce = st_.wallContactForce[k];
+                const Wall& wall = st_.walls[contactWall];
+                const detail::WallGeometry geometry = detail::wallContactGeometry(wall, st_.wallContactFacet[k], xi);
                 const Vec3 nrm = geometry.normal;
                 const double dist = geometry.distance;
                 const double overlap = ri - dist;
-                const ContactLaw& law = wallLaw_[static_cast<std::size_t>(contact.wall) * materialCount + material_[i]];
+                const ContactLaw& law = wallLaw_[static_cast<std::size_t>(contactWall) * materialCount + st_.material[i]];
                 if (overlap <= 0) {
-                    if constexpr (kEnergy)
-                        if (law.ks > 0) tally.friction += 0.5 * contact.shear.squaredNorm() / law.ks;
-                    contact.shear.setZero();
-                    contact.force.setZero();
+                    if constexpr (kEnergy) tally.friction += contact::shearSpringEnergy(contactShear, law.ks);
+                    contactShear.setZero();
+                    contactForce.setZero();
                     continue;
                 }
                 if (overlap > maxOverlap * ri && overlap / ri > alarm.ratio)
-                    alarm = OverlapAlarm{static_cast<int>(i), -(contact.wall + 1), overlap / ri};
+                    alarm = OverlapAlarm{static_cast<int>(i), -(contactWall + 1), overlap / ri};
                 const Vec3 vRel = wall.velocity - (vi + wi.cross(dist * nrm));
                 Vec3 shearTotal;
-                const Vec3 f = frictionalContact<kDashpot, kEnergy>(nrm, overlap, vRel, 0.0, law, rootMi, dt,
-                                                                    contact.shear, shearTotal, tally);
+                const Vec3 f = slidingContact<kDashpot, kEnergy>(nrm, overlap, vRel, 0.0, law, rootMi, dt,
+                                                                    contactShear, shearTotal, tally);
                 fi += f;
                 ti += dist * nrm.cross(shearTotal);
-                contact.force = f;
+                contactForce = f;
             }
-            force_[i] = fi;
-            torque_[i] = ti;
+            st_.force[i] = fi;
+            st_.torque[i] = ti;
             if constexpr (kEnergy) {
-                energyAcc_[i].friction += tally.friction;
-                energyAcc_[i].dashpot += tally.dashpot;
-                energyAcc_[i].bondBreak += tally.bondBreak;
+                st_.accFriction[i] += tally.friction;
+                st_.accDashpot[i] += tally.dashpot;
+                st_.accBondBreak[i] += tally.bondBreak;
             }
         }
         alarms_[t] = alarm;
@@ -230,37 +212,37 @@ void Simulation::computePairForces() {
         std::sort(fresh.begin(), fresh.end(), [](const BondBreak& a, const BondBreak& b) { return a.bond < b.bond; });
         for (const BondBreak& record : fresh) {
             (record.mode == BondState::BrokenTension ? brokenTension_ : brokenShear_)++;
-            breaks_.push_back(record);
+            st_.breaks.push_back(record);
         }
     }
 }
 
 void Simulation::gatherAndIntegrate(bool keepPrevious) {
-    const double dt = dt_;
-    const double alpha = settings_.localDamping;
-    const Vec3 g = settings_.gravity;
-    const double halfSkin2 = 0.25 * skin_ * skin_;
-    const bool energyOn = settings_.trackEnergy;
-    const Vec3 domainMin = settings_.domainMin, domainMax = settings_.domainMax;
+    const double dt = st_.timeStep;
+    const double alpha = st_.settings.localDamping;
+    const Vec3 g = st_.settings.gravity;
+    const double halfSkin2 = 0.25 * st_.skin * st_.skin;
+    const bool energyOn = st_.settings.trackEnergy;
+    const Vec3 domainMin = st_.settings.domainMin, domainMax = st_.settings.domainMax;
     const bool bounded = (domainMin.array() > -INFINITY).any() || (domainMax.array() < INFINITY).any();
     bool rebuild = false, broken = false;
 
-#pragma omp parallel num_threads(settings_.threads) reduction(|| : rebuild, broken)
+#pragma omp parallel num_threads(st_.settings.threads) reduction(|| : rebuild, broken)
     {
     const auto [rowBegin, rowEnd] = rowsOf(gatherSplit_, omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t j = rowBegin; j < rowEnd; ++j) {
-        Vec3 f = force_[j], t = torque_[j];
+        Vec3 f = st_.force[j], t = st_.torque[j];
         for (int q = revStart_[j]; q < revStart_[j + 1]; ++q) {
             const std::int32_t p = revPair_[q];
-            f -= pairForce_[p];
-            t += pairTorqueJ_[p];
+            f -= st_.pairForce[p];
+            t += st_.pairTorqueJ[p];
         }
-        force_[j] = f;
-        torque_[j] = t;
-        if (clumpOf_[j] >= 0) continue;
-        const unsigned dofs = dofs_[j];
-        const Vec3 total = f + sphereMass_[j] * g;
-        Vec3 v = vel_[j], w = omega_[j];
+        st_.force[j] = f;
+        st_.torque[j] = t;
+        if (st_.clump[j] >= 0) continue;
+        const unsigned dofs = st_.dofs[j];
+        const Vec3 total = f + st_.mass[j] * g;
+        Vec3 v = st_.velocity[j], w = st_.spin[j];
         Vec3 damping = Vec3::Zero(), dampingTorque = Vec3::Zero();
         if (alpha > 0) {
             for (int k = 0; k < 3; ++k) {
@@ -268,8 +250,8 @@ void Simulation::gatherAndIntegrate(bool keepPrevious) {
                 dampingTorque[k] = localDampingForce(t[k], w[k], alpha);
             }
         }
-        Vec3 vNew = v + (dt * invMass_[j]) * (total + damping);
-        Vec3 wNew = w + (dt * invInertia_[j]) * (t + dampingTorque);
+        Vec3 vNew = v + (dt * st_.inverseMass[j]) * (total + damping);
+        Vec3 wNew = w + (dt * st_.inverseInertia[j]) * (t + dampingTorque);
         if (dofs != FreeDofs) {
             double work = 0;
             for (int k = 0; k < 3; ++k)
@@ -281,19 +263,19 @@ void Simulation::gatherAndIntegrate(bool keepPrevious) {
                 wNew = w;
                 work -= t.dot(w);
             }
-            if (energyOn) energyAcc_[j].boundary += work * dt;
+            if (energyOn) st_.accBoundary[j] += work * dt;
         }
         if (energyOn && alpha > 0)
-            energyAcc_[j].damping -= (damping.dot(v + vNew) + dampingTorque.dot(w + wNew)) * (0.5 * dt);
-        const Vec3 x = pos_[j] + dt * vNew;
+            st_.accDamping[j] -= (damping.dot(v + vNew) + dampingTorque.dot(w + wNew)) * (0.5 * dt);
+        const Vec3 x = st_.position[j] + dt * vNew;
         if (keepPrevious) {
-            velPrev_[j] = v;
-            omegaPrev_[j] = w;
+            st_.previousVelocity[j] = v;
+            st_.previousSpin[j] = w;
         }
-        vel_[j] = vNew;
-        omega_[j] = wNew;
-        pos_[j] = x;
-        rebuild = rebuild || (x - posAtBuild_[j]).squaredNorm() > halfSkin2;
+        st_.velocity[j] = vNew;
+        st_.spin[j] = wNew;
+        st_.position[j] = x;
+        rebuild = rebuild || (x - st_.positionAtBuild[j]).squaredNorm() > halfSkin2;
         // x - x is NaN for NaN or infinite x, so one test covers non-finite states.
         const double probe = (x.x() - x.x()) + (x.y() - x.y()) + (x.z() - x.z()) + (vNew.x() - vNew.x()) +
                              (vNew.y() - vNew.y()) + (vNew.z() - vNew.z()) + (wNew.x() - wNew.x()) +
@@ -304,7 +286,7 @@ void Simulation::gatherAndIntegrate(bool keepPrevious) {
                      x.x() > domainMax.x() || x.y() > domainMax.y() || x.z() > domainMax.z();
     }
     }
-    if (rebuild) needsRebuild_ = true;
+    if (rebuild) st_.rebuildPending = true;
     if (broken) bodiesInvalid_ = true;
 }
 
@@ -321,28 +303,28 @@ inline Vec3 rotateAboutAxis(const Vec3& v, int k, double theta) {
 } // namespace
 
 void Simulation::integrateClumps(bool keepPrevious) {
-    const std::size_t clumps = clumpMass_.size();
+    const std::size_t clumps = st_.clumpMass.size();
     if (clumps == 0) return;
-    const double dt = dt_;
-    const double alpha = settings_.localDamping;
-    const Vec3 g = settings_.gravity;
-    const double halfSkin2 = 0.25 * skin_ * skin_;
+    const double dt = st_.timeStep;
+    const double alpha = st_.settings.localDamping;
+    const Vec3 g = st_.settings.gravity;
+    const double halfSkin2 = 0.25 * st_.skin * st_.skin;
     bool rebuild = false, broken = false;
-#pragma omp parallel for schedule(static) num_threads(settings_.threads) reduction(|| : rebuild, broken)
+#pragma omp parallel for schedule(static) num_threads(st_.settings.threads) reduction(|| : rebuild, broken)
     for (std::size_t c = 0; c < clumps; ++c) {
-        const Vec3 centre = clumpPos_[c];
+        const Vec3 centre = st_.clumpPosition[c];
         Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-        for (int s = clumpBegin_[c]; s < clumpEnd_[c]; ++s) {
-            f += force_[s];
-            t += torque_[s] + (pos_[s] - centre).cross(force_[s]);
+        for (int s = st_.clumpBegin[c]; s < st_.clumpEnd[c]; ++s) {
+            f += st_.force[s];
+            t += st_.torque[s] + (st_.position[s] - centre).cross(st_.force[s]);
         }
-        clumpForce_[c] = f;
-        clumpTorque_[c] = t;
-        const double mass = clumpMass_[c];
-        f += mass * g + clumpExtForce_[c];
-        t += clumpExtTorque_[c];
-        const unsigned dofs = clumpDofs_[c];
-        const Vec3 v = clumpVel_[c], w = clumpOmega_[c];
+        st_.clumpForce[c] = f;
+        st_.clumpTorque[c] = t;
+        const double mass = st_.clumpMass[c];
+        f += mass * g + st_.clumpExternalForce[c];
+        t += st_.clumpExternalTorque[c];
+        const unsigned dofs = st_.clumpDofs[c];
+        const Vec3 v = st_.clumpVelocity[c], w = st_.clumpSpin[c];
         Vec3 damping = Vec3::Zero(), dampingTorque = Vec3::Zero();
         if (alpha > 0)
             for (int k = 0; k < 3; ++k) {
@@ -355,10 +337,10 @@ void Simulation::integrateClumps(bool keepPrevious) {
         for (int k = 0; k < 3; ++k)
             if (dofs & (1u << k)) {
                 vNew[k] = v[k];
-                prescribedWork -= clumpForce_[c][k] * v[k];
+                prescribedWork -= st_.clumpForce[c][k] * v[k];
             }
-        if (dofs & FixRotation) prescribedWork -= clumpTorque_[c].dot(w);
-        Quat q = clumpQuat_[c];
+        if (dofs & FixRotation) prescribedWork -= st_.clumpTorque[c].dot(w);
+        Quat q = st_.clumpOrientation[c];
         Vec3 wNew = w;
         if (dofs & FixRotation) {
             // Kinematic rotation at the prescribed angular velocity.
@@ -367,8 +349,8 @@ void Simulation::integrateClumps(bool keepPrevious) {
         } else {
             // Angular momentum in the space frame takes the torque impulse; the free-rotor drift is the
             // symmetric splitting of Dullweber, Leimkuhler & McLachlan (1997): exact |L|, bounded energy error.
-            const Vec3 angMom = clumpAngMom_[c] + dt * (t + dampingTorque);
-            const Vec3 inertia = scale * clumpInertia_[c];
+            const Vec3 angMom = st_.clumpAngularMomentum[c] + dt * (t + dampingTorque);
+            const Vec3 inertia = scale * st_.clumpInertia[c];
             Mat3 rotation = q.toRotationMatrix();
             Vec3 pi = rotation.transpose() * angMom;
             const int order[5] = {0, 1, 2, 1, 0};
@@ -383,50 +365,51 @@ void Simulation::integrateClumps(bool keepPrevious) {
             }
             q.normalize();
             rotation = q.toRotationMatrix();
-            clumpAngMom_[c] = angMom;
+            st_.clumpAngularMomentum[c] = angMom;
             wNew = rotation * pi.cwiseQuotient(inertia);
         }
-        if (settings_.trackEnergy) {
-            clumpDampingAcc_[c] -= (damping.dot(v + vNew) + dampingTorque.dot(w + wNew)) * (0.5 * dt);
+        if (st_.settings.trackEnergy) {
+            st_.clumpDampingAcc[c] -= (damping.dot(v + vNew) + dampingTorque.dot(w + wNew)) * (0.5 * dt);
             // external loads work on free components only; prescribed ones exchange work with the contacts
-            Vec3 loadForce = clumpExtForce_[c], loadTorque = clumpExtTorque_[c];
+            Vec3 loadForce = st_.clumpExternalForce[c], loadTorque = st_.clumpExternalTorque[c];
             for (int k = 0; k < 3; ++k)
                 if (dofs & (1u << k)) loadForce[k] = 0;
             if (dofs & FixRotation) loadTorque.setZero();
-            clumpWorkAcc_[c] += (loadForce.dot(v + vNew) + loadTorque.dot(w + wNew)) * (0.5 * dt) + prescribedWork * dt;
+            st_.clumpWorkAcc[c] += (loadForce.dot(v + vNew) + loadTorque.dot(w + wNew)) * (0.5 * dt) + prescribedWork * dt;
         }
         if (keepPrevious) {
-            clumpPosPrev_[c] = centre;
-            clumpVelPrev_[c] = v;
-            clumpQuatPrev_[c] = clumpQuat_[c];
+            st_.clumpPreviousPosition[c] = centre;
+            st_.clumpPreviousVelocity[c] = v;
+            st_.clumpPreviousOrientation[c] = st_.clumpOrientation[c];
         }
-        clumpVel_[c] = vNew;
-        clumpOmega_[c] = wNew;
-        clumpPos_[c] = centre + dt * vNew;
-        clumpQuat_[c] = q;
+        st_.clumpVelocity[c] = vNew;
+        st_.clumpSpin[c] = wNew;
+        st_.clumpPosition[c] = centre + dt * vNew;
+        st_.clumpOrientation[c] = q;
         const Mat3 rotation = q.toRotationMatrix();
-        for (int s = clumpBegin_[c]; s < clumpEnd_[c]; ++s) {
-            const Vec3 arm = rotation * memberOffset_[s];
-            const Vec3 x = clumpPos_[c] + arm;
-            pos_[s] = x;
-            vel_[s] = vNew + wNew.cross(arm);
-            omega_[s] = wNew;
-            rebuild = rebuild || (x - posAtBuild_[s]).squaredNorm() > halfSkin2;
+        for (int s = st_.clumpBegin[c]; s < st_.clumpEnd[c]; ++s) {
+            const Vec3 arm = rotation * st_.memberOffset[s];
+            const Vec3 x = st_.clumpPosition[c] + arm;
+            st_.position[s] = x;
+            st_.velocity[s] = vNew + wNew.cross(arm);
+            st_.spin[s] = wNew;
+            rebuild = rebuild || (x - st_.positionAtBuild[s]).squaredNorm() > halfSkin2;
         }
-        broken = broken || !(clumpPos_[c].allFinite() && vNew.allFinite() && wNew.allFinite());
+        broken = broken || !(st_.clumpPosition[c].allFinite() && vNew.allFinite() && wNew.allFinite());
     }
-    if (rebuild) needsRebuild_ = true;
+    if (rebuild) st_.rebuildPending = true;
     if (broken) bodiesInvalid_ = true;
 }
 
 void Simulation::updateWalls() {
-    if (walls_.empty()) return;
-    for (Wall& wall : walls_) wall.force.setZero();
-    for (const WallContact& contact : wallContacts_) walls_[contact.wall].force += contact.force;
-    const double halfSkin = 0.5 * skin_;
-    for (Wall& wall : walls_) {
+    if (st_.walls.empty()) return;
+    for (Wall& wall : st_.walls) wall.force.setZero();
+    for (std::size_t k = 0; k < st_.wallContactWall.size(); ++k)
+        st_.walls[st_.wallContactWall[k]].force += st_.wallContactForce[k];
+    const double halfSkin = 0.5 * st_.skin;
+    for (Wall& wall : st_.walls) {
         // power the wall puts into the spheres, with the velocity the contacts saw this step
-        boundaryWork_ += wall.force.dot(wall.velocity) * dt_;
+        st_.boundaryWork += wall.force.dot(wall.velocity) * st_.timeStep;
         if (wall.servo) {
             const double measured = wall.force.dot(wall.servoAxis);
             const double speed = std::clamp(wall.servoGain * (wall.servoTargetForce - measured),
@@ -435,7 +418,7 @@ void Simulation::updateWalls() {
         }
         wall.lastMove.setZero();
         if (wall.velocity.isZero(0.0)) continue;
-        const Vec3 move = dt_ * wall.velocity;
+        const Vec3 move = st_.timeStep * wall.velocity;
         wall.lastMove = move;
         if (wall.kind == WallKind::Plane) {
             wall.point += move;
@@ -444,20 +427,20 @@ void Simulation::updateWalls() {
                 for (Vec3& v : facet) v += move;
         }
         wall.displacementSinceBuild += move;
-        if (wall.displacementSinceBuild.norm() > halfSkin) needsRebuild_ = true;
+        if (wall.displacementSinceBuild.norm() > halfSkin) st_.rebuildPending = true;
     }
 }
 
 void Simulation::step(std::int64_t count) {
     if (!ready_) {
         ensureReady();
-        if (dt_ > 0) refreshTimeStep();
+        if (st_.timeStep > 0) refreshTimeStep();
     }
-    if (!(dt_ > 0))
+    if (!(st_.timeStep > 0))
         throw InputError("engine: the time step is not set; call setTimeStep with a value below the critical one");
-    const bool bonds = !bonds_.empty();
+    const bool bonds = !st_.bonds.empty();
     const bool dashpot = anyDashpot_;
-    const bool energyOn = settings_.trackEnergy;
+    const bool energyOn = st_.settings.trackEnergy;
     using Kernel = void (Simulation::*)();
     // The kernel is chosen once: a scene without bonds, dashpots or energy tracking runs code with none.
     static constexpr Kernel kernels[8] = {
@@ -467,25 +450,25 @@ void Simulation::step(std::int64_t count) {
         &Simulation::computePairForces<true, true, false>,   &Simulation::computePairForces<true, true, true>};
     const Kernel kernel = kernels[(bonds ? 4 : 0) + (dashpot ? 2 : 0) + (energyOn ? 1 : 0)];
     for (std::int64_t k = 0; k < count; ++k) {
-        if (needsRebuild_) {
+        if (st_.rebuildPending) {
             buildNeighbours();
-            needsRebuild_ = false;
+            st_.rebuildPending = false;
             refreshTimeStep();
         }
         for (const auto& [clump, load] : clumpLoads_)
-            load(time_, clumpPos_[clump], clumpQuat_[clump], clumpExtForce_[clump], clumpExtTorque_[clump]);
+            load(st_.time, st_.clumpPosition[clump], st_.clumpOrientation[clump], st_.clumpExternalForce[clump], st_.clumpExternalTorque[clump]);
         (this->*kernel)();
-        const bool keepPrevious = energyOn && (k + 1 == count || (steps_ + 1) % settings_.guardInterval == 0);
+        const bool keepPrevious = energyOn && (k + 1 == count || (st_.steps + 1) % st_.settings.guardInterval == 0);
         gatherAndIntegrate(keepPrevious);
         integrateClumps(keepPrevious);
         updateWalls();
-        time_ += dt_;
-        ++steps_;
-        if (keepPrevious) previousKeptAt_ = steps_;
+        st_.time += st_.timeStep;
+        ++st_.steps;
+        if (keepPrevious) st_.previousKeptAt = st_.steps;
         checkGuardsAfterStep();
-        if (energyOn && steps_ % settings_.guardInterval == 0) checkEnergyGuard();
+        if (energyOn && st_.steps % st_.settings.guardInterval == 0) checkEnergyGuard();
     }
-    addSphereSteps(static_cast<double>(count) * static_cast<double>(radius_.size()));
+    addSphereSteps(static_cast<double>(count) * static_cast<double>(st_.radius.size()));
 }
 
 } // namespace bdem::core

@@ -10,6 +10,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
+#include <map>
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
@@ -31,6 +34,9 @@ const config::Schema& controlDictSchema() {
             .integer("run.threads", 1, config::closed(0, 1024),
                      "threads per tool; 0 uses every core; results do not depend on it [-]")
             .real("run.progressInterval", 5.0, config::positive(), "wall time between progress lines [s]")
+            .real("run.gravity", 9.81, config::openRange(0, 1000),
+                  "gravitational acceleration, along -z; packBed puts it into the bed, and the later tools "
+                  "run with the bed's [m/s^2]")
             .text("run.preset", "none",
                   "fidelity preset: a file of etc/presets (quick, engineering, paper, test), a path relative to the "
                   "case, or none; the case's own dictionaries override it [-]");
@@ -62,6 +68,44 @@ std::filesystem::path etcDirectory() {
 double Context::progressInterval() const { return control().real("run.progressInterval"); }
 
 void Context::requireInput() const { case_->requireStage(input_, spec_.name); }
+
+std::string Context::runIdentity() const {
+    std::string out;
+    for (const auto& [file, dictionary] : dictionaries_)
+        for (const auto& [key, value] : dictionary.values())
+            if (key != "run.threads") // results are the same for any thread count
+                out += file + " " + key + " = " + value + "\n";
+    if (!input_.empty()) {
+        // the input stage as its state files' manifest describes them (sizes and checksums)
+        const std::filesystem::path manifest = case_->stage(input_) / "state.sums";
+        std::ifstream in(manifest, std::ios::binary);
+        const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        out += "input stage " + input_ + " = " + (bytes.empty() ? std::string("none") : config::hashBytes(bytes)) + "\n";
+    }
+    return out;
+}
+
+std::string resumeMismatch(const std::string& recorded, const std::string& current) {
+    auto split = [](const std::string& text) {
+        std::map<std::string, std::string> lines;
+        std::istringstream in(text);
+        std::string line;
+        while (std::getline(in, line)) {
+            const auto eq = line.find(" = ");
+            if (eq != std::string::npos) lines[line.substr(0, eq)] = line.substr(eq + 3);
+        }
+        return lines;
+    };
+    const auto then = split(recorded), now = split(current);
+    for (const auto& [what, value] : now) {
+        const auto it = then.find(what);
+        if (it == then.end()) return what + ": not recorded at the checkpoint, " + value + " now";
+        if (it->second != value) return what + ": " + it->second + " at the checkpoint, " + value + " now";
+    }
+    for (const auto& [what, value] : then)
+        if (!now.count(what)) return what + ": " + value + " at the checkpoint, absent now";
+    return {};
+}
 
 namespace {
 

@@ -16,6 +16,7 @@
 
 #include <functional>
 #include <string>
+#include <limits>
 #include <vector>
 
 namespace bdem {
@@ -26,7 +27,11 @@ namespace bdem::ballast {
 
 enum class CompactionControl { Force, Displacement, None };
 
+/// NaN: a gravity the caller did not give (packBed passes run.gravity).
+inline constexpr double kUnsetGravity = std::numeric_limits<double>::quiet_NaN();
+
 struct PackingSettings {
+    double gravity = kUnsetGravity; ///< magnitude, along -z; no default here: controlDict's run.gravity [m/s^2]
     double timeStepSafety = 0.5;
     double densityScale = 100.0; ///< mass scaling while raining and compacting (quasi-static) [-]
     double placementLevelStep = 0.25; ///< level rise per failed batch, in bounding radii [-]

@@ -16,6 +16,7 @@
 
 #include <map>
 #include <string>
+#include <limits>
 #include <vector>
 
 namespace bdem::ballast {
@@ -45,7 +46,7 @@ struct CyclicSettings {
     FastenerLoad load = FastenerLoad::sine(70e3, 20.0);
     double frequency = 20.0; ///< sets the cycle length (also with a table) [Hz]
     int cycles = 100;
-    double damping = 0.157;
+    double damping = std::numeric_limits<double>::quiet_NaN(); ///< no default: runCyclic's run.damping is the one
     double timeStepSafety = 0.5;
     int samplesPerCycle = 50;
     int snapshotEvery = 10;   ///< cycles; 0: none but the first and last

@@ -15,6 +15,8 @@
 #include "bdem/ballast/BedPacking.h"
 #include "bdem/ballast/Sleeper.h"
 
+#include <limits>
+
 namespace bdem::ballast {
 
 /// Which particles a region takes: those whose mass centroid lies in it, or those with any part of a
@@ -22,13 +24,20 @@ namespace bdem::ballast {
 enum class RemovalRule { Centroid, AnySphere };
 
 /// How a bed relaxes to the ratio criterion (both tools).
+/// A setting that the caller must give (NaN until then).
+inline constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+/// Throws std::logic_error naming `what` when value is still kUnset (a caller forgot to pass it on).
+void requireSet(double value, const char* what);
+
+/// The numbers have no defaults here: the tools' dictionaries declare them (relax.* keys), and a value
+/// left unset is refused by the library (requireSet), so a default cannot live in two places.
 struct RelaxSettings {
     bool rigid = true; ///< as rigid particles, then the bonds settle; else bonded throughout
-    double stepFactor = 1.0; ///< density scaling of the main phase for a step up to this many times longer
-    double timeStepSafety = 0.5;
-    double damping = 0.7;
-    double ratio = 0.01;
-    double maxTime = 2.0; ///< [s]
+    double stepFactor = kUnset; ///< density scaling of the main phase for a step up to this many times longer
+    double timeStepSafety = kUnset;
+    double damping = kUnset;
+    double ratio = kUnset;
+    double maxTime = kUnset; ///< [s]
     int checkInterval = 200;
     double kineticDecay = 0.01;
     int threads = 1;

@@ -65,6 +65,10 @@ private:
     fs::path root_;
 };
 
+/// Checks a committed stage against the checksums its stageInfo recorded at commit (every file of the
+/// stage, and stageInfo's own lines); throws InputError naming the damaged, missing or added file.
+void verifyStage(const fs::path& stageFolder);
+
 /// Writes a stage into stages/.<name>.partial-<pid>, renamed to stages/<name> by commit(). If the writer
 /// is destroyed without commit (an exception, a kill), the partial folder is removed (or, after a kill,
 /// left under its temporary name, which no tool reads). An existing stage is refused (OverwriteRefused)

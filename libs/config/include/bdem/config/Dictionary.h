@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -111,10 +112,26 @@ public:
     long integer(const std::string& name) const;
     const std::string& text(const std::string& name) const;
     bool flag(const std::string& name) const;
+    /// A choice key as the value it stands for. `meaning` must name every declared option: a missing one
+    /// is an internal error (whatever the current value), so no option can fall through to a default.
+    template <class T>
+    T choice(const std::string& name, const std::vector<std::pair<std::string, T>>& meaning) const {
+        const std::string& value = text(name);
+        checkChoiceMeaning(name, [&] {
+            std::vector<std::string> named;
+            for (const auto& entry : meaning) named.push_back(entry.first);
+            return named;
+        }());
+        for (const auto& [option, result] : meaning)
+            if (option == value) return result;
+        throw std::logic_error("internal: no meaning for '" + value + "' of " + name);
+    }
     /// Where a value came from: "default", "preset", "file" or "-set".
     const std::string& origin(const std::string& name) const;
     /// "section.key = value   # default" lines, for the log.
     std::string effectiveSettings() const;
+    /// (key, value as given) of every key in declaration order, whatever set it (default, preset, file, -set).
+    std::vector<std::pair<std::string, std::string>> values() const;
     /// FNV-1a hash (hex) of the file's bytes, or "none" when the file was absent.
     const std::string& fileHash() const { return hash_; }
     const Schema& schema() const { return *schema_; }
@@ -126,6 +143,7 @@ private:
         std::string origin;
     };
     const Value& lookup(const std::string& name, KeyType type) const;
+    void checkChoiceMeaning(const std::string& name, const std::vector<std::string>& named) const;
     void assign(const Key& key, const std::string& raw, const std::string& where, const std::string& origin);
 
     const Schema* schema_ = nullptr;

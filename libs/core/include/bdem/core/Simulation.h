@@ -8,6 +8,7 @@
 
 #include "bdem/core/Material.h"
 #include "bdem/core/MassProperties.h"
+#include "bdem/core/State.h"
 #include "bdem/core/Types.h"
 
 #include <array>
@@ -18,53 +19,6 @@
 #include <vector>
 
 namespace bdem::core {
-
-struct State;
-
-enum class BondState : std::uint8_t { Intact = 0, BrokenTension = 1, BrokenShear = 2 };
-
-/// A contact bond between two spheres (normally members of one cluster).
-struct Bond {
-    std::int32_t i = -1, j = -1; ///< sphere indices, i < j
-    BondStrength strength;
-    BondState state = BondState::Intact;
-};
-
-/// What the engine records when a bond fails.
-struct BondBreak {
-    double time = 0;          ///< simulated time [s]
-    std::int64_t step = 0;    ///< step index
-    std::int32_t bond = -1;   ///< index into bonds()
-    std::int32_t sphereI = -1, sphereJ = -1;
-    std::int32_t group = -1;  ///< group (cluster) id of sphere i
-    BondState mode = BondState::BrokenTension;
-    Vec3 position = Vec3::Zero(); ///< contact point [m]
-    double normalForce = 0;  ///< normal force at failure, tension negative [N]
-    double shearForce = 0;   ///< shear force magnitude at failure [N]
-};
-
-enum class WallKind : std::uint8_t { Plane, Mesh };
-
-/// A wall: an infinite one-sided plane or a set of triangle facets, moving rigidly by translation.
-struct Wall {
-    WallKind kind = WallKind::Plane;
-    std::string name;
-    Vec3 point = Vec3::Zero();  ///< plane: a point on it
-    Vec3 normal = Vec3::UnitZ(); ///< plane: unit normal pointing to the side where spheres are
-    std::vector<std::array<Vec3, 3>> facets; ///< mesh: triangles
-    WallMaterial material;
-    Vec3 velocity = Vec3::Zero(); ///< prescribed translation velocity [m/s]
-    /// Force control: when servo is on, velocity along servoAxis is set each step to
-    /// gain * (targetForce - measured), clipped to maxSpeed; measured = force on spheres . servoAxis.
-    bool servo = false;
-    Vec3 servoAxis = Vec3::UnitZ();
-    double servoTargetForce = 0; ///< [N]
-    double servoGain = 0;        ///< [m/(N s)]
-    double servoMaxSpeed = 0;    ///< [m/s]
-    Vec3 force = Vec3::Zero();   ///< total force the wall exerted on spheres in the last step [N]
-    Vec3 displacementSinceBuild = Vec3::Zero();
-    Vec3 lastMove = Vec3::Zero(); ///< translation in the last step
-};
 
 /// Energy bookkeeping [J]. balance = kinetic + strain terms + potential - (initial + input - losses).
 struct EnergyLedger {
@@ -87,25 +41,6 @@ struct EnergyLedger {
     }
 };
 
-/// Settings of a run; all validated by Simulation::setSettings.
-struct Settings {
-    Vec3 gravity = Vec3(0, 0, -9.81);   ///< [m/s^2]
-    double localDamping = 0.0;          ///< PFC local damping alpha, [0, 1)
-    double neighbourSkin = 0.0;         ///< Verlet skin [m]; 0 picks 0.2 * mean radius
-    StiffnessConvention stiffnessConvention = StiffnessConvention::PerBallSeries;
-    bool trackEnergy = true;            ///< keep the energy ledger (friction, damping, dashpot losses)
-    int threads = 1;
-    /// Guards: a contact overlap above this fraction of the smaller radius stops the run.
-    double maxOverlapRatio = 0.5;
-    /// Guard: the run stops when |energy residual| exceeds this fraction of the energy scale.
-    double maxEnergyResidualRatio = 0.5;
-    /// Guard: bodies outside this box stop the run (default: unbounded).
-    Vec3 domainMin = Vec3::Constant(-std::numeric_limits<double>::infinity());
-    Vec3 domainMax = Vec3::Constant(std::numeric_limits<double>::infinity());
-    /// Steps between the guard checks that need a full pass (energy balance).
-    int guardInterval = 1000;
-};
-
 /// Statistics of the contact network at the end of the last step.
 struct ContactStatistics {
     std::size_t sphereContacts = 0; ///< touching sphere-sphere pairs (bonded included)
@@ -122,7 +57,7 @@ public:
     // ---- scene construction ------------------------------------------------------------------------
     /// Replace the settings; throws InputError for out-of-range values.
     void setSettings(const Settings& settings);
-    const Settings& settings() const { return settings_; }
+    const Settings& settings() const { return st_.settings; }
 
     /// Register a sphere material; returns its index.
     int addMaterial(const Material& material);
@@ -144,7 +79,7 @@ public:
     /// Set the time step; throws InputError when it is above the critical step of the current contact
     /// network, unless allowAboveCritical is set (then the guards are the only protection).
     void setTimeStep(double dt, bool allowAboveCritical = false);
-    double timeStep() const { return dt_; }
+    double timeStep() const { return st_.timeStep; }
     /// Let the engine choose the step: safety * critical step, recomputed at every neighbour rebuild.
     /// This is rigorous for the linear contact law because every pair that can touch before the next
     /// rebuild is already a candidate. Without candidates, the step of one contact of the stiffest law
@@ -161,7 +96,7 @@ public:
     bool inertiaScaled() const { return !sphereScale_.empty(); }
     /// How often a fixed step was found above the critical one at a neighbour rebuild (the contact
     /// network stiffened); the guards then decide whether the run is really unstable.
-    std::int64_t stepAboveCriticalCount() const { return aboveCritical_; }
+    std::int64_t stepAboveCriticalCount() const { return st_.stepsAboveCritical; }
     /// Critical step of the central-difference scheme for the current contacts and bonds, from a bound
     /// on the largest eigenfrequency (translation and rotation). Infinity when nothing touches.
     double criticalTimeStep();
@@ -188,37 +123,37 @@ public:
     void step(std::int64_t n = 1);
 
     // ---- state access --------------------------------------------------------------------------------
-    std::size_t sphereCount() const { return radius_.size(); }
-    std::size_t clumpCount() const { return clumpMass_.size(); }
-    double time() const { return time_; }
-    std::int64_t stepCount() const { return steps_; }
+    std::size_t sphereCount() const { return st_.radius.size(); }
+    std::size_t clumpCount() const { return st_.clumpMass.size(); }
+    double time() const { return st_.time; }
+    std::int64_t stepCount() const { return st_.steps; }
 
-    const std::vector<Vec3>& positions() const { return pos_; }
-    const std::vector<Vec3>& velocities() const { return vel_; }
-    const std::vector<Vec3>& angularVelocities() const { return omega_; }
-    const std::vector<double>& radii() const { return radius_; }
-    const std::vector<Vec3>& contactForces() const { return force_; } ///< per sphere, last step [N]
-    const std::vector<Vec3>& contactTorques() const { return torque_; }
-    double sphereMass(int s) const { return sphereMass_[s]; }
-    int sphereClump(int s) const { return clumpOf_[s]; }
-    int sphereGroup(int s) const { return group_[s]; }
-    int sphereMaterial(int s) const { return material_[s]; }
+    const std::vector<Vec3>& positions() const { return st_.position; }
+    const std::vector<Vec3>& velocities() const { return st_.velocity; }
+    const std::vector<Vec3>& angularVelocities() const { return st_.spin; }
+    const std::vector<double>& radii() const { return st_.radius; }
+    const std::vector<Vec3>& contactForces() const { return st_.force; } ///< per sphere, last step [N]
+    const std::vector<Vec3>& contactTorques() const { return st_.torque; }
+    double sphereMass(int s) const { return st_.mass[s]; }
+    int sphereClump(int s) const { return st_.clump[s]; }
+    int sphereGroup(int s) const { return st_.group[s]; }
+    int sphereMaterial(int s) const { return st_.material[s]; }
 
-    const Vec3& clumpPosition(int c) const { return clumpPos_[c]; }
-    const Vec3& clumpVelocity(int c) const { return clumpVel_[c]; }
-    const Quat& clumpOrientation(int c) const { return clumpQuat_[c]; }
-    Vec3 clumpAngularVelocity(int c) const { return clumpOmega_[c]; }
-    Vec3 clumpAngularMomentum(int c) const { return clumpAngMom_[c]; }
-    double clumpMass(int c) const { return clumpMass_[c]; }
-    const Vec3& clumpPrincipalInertia(int c) const { return clumpInertia_[c]; }
-    const Vec3& clumpForce(int c) const { return clumpForce_[c]; } ///< contact force, last step
+    const Vec3& clumpPosition(int c) const { return st_.clumpPosition[c]; }
+    const Vec3& clumpVelocity(int c) const { return st_.clumpVelocity[c]; }
+    const Quat& clumpOrientation(int c) const { return st_.clumpOrientation[c]; }
+    Vec3 clumpAngularVelocity(int c) const { return st_.clumpSpin[c]; }
+    Vec3 clumpAngularMomentum(int c) const { return st_.clumpAngularMomentum[c]; }
+    double clumpMass(int c) const { return st_.clumpMass[c]; }
+    const Vec3& clumpPrincipalInertia(int c) const { return st_.clumpInertia[c]; }
+    const Vec3& clumpForce(int c) const { return st_.clumpForce[c]; } ///< contact force, last step
 
-    const std::vector<Material>& materials() const { return materials_; }
-    const std::vector<Bond>& bonds() const { return bonds_; }
-    const std::vector<BondBreak>& bondBreaks() const { return breaks_; }
+    const std::vector<Material>& materials() const { return st_.materials; }
+    const std::vector<Bond>& bonds() const { return st_.bonds; }
+    const std::vector<BondBreak>& bondBreaks() const { return st_.breaks; }
     std::size_t brokenInTension() const { return brokenTension_; }
     std::size_t brokenInShear() const { return brokenShear_; }
-    const std::vector<Wall>& walls() const { return walls_; }
+    const std::vector<Wall>& walls() const { return st_.walls; }
 
     /// Sum over the contacts of a sphere pair's stored shear force (force on the lower index) [N].
     /// Returns false when the pair is not a neighbour candidate.
@@ -241,11 +176,11 @@ public:
     double particleUnbalancedForceRatio() const;
     ContactStatistics contactStatistics() const;
     /// Number of neighbour-list rebuilds so far.
-    std::int64_t neighbourBuilds() const { return builds_; }
+    std::int64_t neighbourBuilds() const { return st_.neighbourBuilds; }
     /// All candidate pairs (i < j) currently in the neighbour list.
     std::vector<std::pair<int, int>> candidatePairs() const;
     /// The skin in use [m].
-    double skin() const { return skin_; }
+    double skin() const { return st_.skin; }
 
     // ---- persistence ---------------------------------------------------------------------------------
     /// Everything needed to continue this run exactly (see State.h).
@@ -255,21 +190,6 @@ public:
     void loadState(const State& state);
 
 private:
-    struct PairHistory {
-        Vec3 shear = Vec3::Zero();  ///< shear force on sphere i [N]
-        std::int32_t bond = -1;     ///< intact bond index or -1
-        std::int32_t touching = 0;  ///< the pair touched in the last step (its force is non-zero)
-        double rootEffectiveMass = 0; ///< sqrt(m_i m_j / (m_i + m_j)) of the two bodies, for dashpots
-    };
-    struct WallContact {
-        std::int32_t wall = -1, facet = -1;
-        Vec3 shear = Vec3::Zero();
-        Vec3 force = Vec3::Zero(); ///< force on the sphere, last step
-    };
-    struct EnergyAccumulator {
-        double friction = 0, dashpot = 0, bondBreak = 0, damping = 0;
-        double boundary = 0; ///< work put in through prescribed (kinematic) degrees of freedom
-    };
     struct OverlapAlarm {
         int i = -1, j = -1; ///< j < 0: wall -(j+1)
         double ratio = 0;
@@ -304,79 +224,29 @@ private:
     double freeKineticEnergyOfSphere(int s) const;
     double freeKineticEnergyOfClump(int c) const;
 
-    Settings settings_;
-    double dt_ = 0;
-    double autoSafety_ = 0; ///< > 0: automatic time step
-    std::int64_t aboveCritical_ = 0;
-    double time_ = 0;
-    std::int64_t steps_ = 0;
-    std::int64_t builds_ = 0;
-    double skin_ = 0;
+    // Everything that a saved state must hold (State.h declares it); the rest below is derived.
+    State st_;
     bool ready_ = false;
     bool lawsDirty_ = true;
     bool anyDashpot_ = false;
-    bool needsRebuild_ = false;
     bool bodiesInvalid_ = false;
 
-    std::vector<Material> materials_;
     std::vector<ContactLaw> pairLaw_;  ///< materials x materials
     std::vector<ContactLaw> wallLaw_;  ///< walls x materials
 
-    // spheres (structure of arrays)
-    std::vector<Vec3> pos_, vel_, omega_, force_, torque_;
-    std::vector<double> radius_, sphereMass_, invMass_, invInertia_;
-    std::vector<std::int32_t> material_, clumpOf_, group_;
-    std::vector<std::uint8_t> dofs_;
-    std::vector<Vec3> posAtBuild_;
-
-    // clumps
-    std::vector<Vec3> clumpPos_, clumpVel_, clumpOmega_, clumpAngMom_, clumpInertia_, clumpForce_, clumpTorque_;
-    std::vector<Vec3> clumpExtForce_, clumpExtTorque_;
-    std::vector<Quat> clumpQuat_;
-    std::vector<std::pair<std::int32_t, ClumpLoad>> clumpLoads_;
-    std::vector<double> clumpMass_;
-    std::vector<std::uint8_t> clumpDofs_;
-    std::vector<std::int32_t> clumpBegin_, clumpEnd_; ///< members of clump c: [begin[c], end[c])
-    std::vector<Vec3> memberOffset_;             ///< per sphere, body frame (zero for free spheres)
     std::vector<std::int32_t> freeSpheres_;      ///< spheres not in a clump
-
-    // bonds
-    std::vector<Bond> bonds_;
-    std::vector<BondBreak> breaks_;
+    std::vector<std::pair<std::int32_t, ClumpLoad>> clumpLoads_;
     std::size_t brokenTension_ = 0, brokenShear_ = 0;
     std::vector<std::vector<std::int32_t>> bondPartners_; ///< per sphere: bonded partners j > i
-
-    // neighbour pairs, CSR by i, columns sorted
-    std::vector<std::int32_t> pairStart_, pairJ_;
-    std::vector<PairHistory> pairHist_;
-    std::vector<Vec3> pairForce_;  ///< force on i, last step
-    std::vector<Vec3> pairTorqueJ_; ///< torque on j about its centre, last step
     std::vector<std::int32_t> revStart_, revPair_; ///< per sphere j: pairs (i, j) with i < j
-
     std::vector<std::size_t> forceSplit_, gatherSplit_; ///< work-balanced row blocks per thread
 
-    // wall contacts, CSR by sphere
-    std::vector<std::int32_t> wallStart_;
-    std::vector<WallContact> wallContacts_;
-
-    std::vector<Wall> walls_;
-
-    // energy
-    // The ledger is evaluated at the last force evaluation (step n): positions x_n and, for kinetic
+    // The energy ledger is evaluated at the last force evaluation (step n): positions x_n and, for kinetic
     // energy, v_{n-1/2} . v_{n+1/2}, which the central-difference scheme conserves exactly for a linear
     // spring. So the balance closes to round-off in a stable linear run and opens up when it is not.
-    // They are kept only on the steps after which the ledger can be read (the last step of a step()
-    // call and the guard checks), so the ledger costs almost nothing in between.
-    std::vector<Vec3> velPrev_, omegaPrev_;
-    std::int64_t previousKeptAt_ = -1; ///< step count after which velPrev_ is valid
-    std::vector<Vec3> clumpPosPrev_, clumpVelPrev_;
-    std::vector<Quat> clumpQuatPrev_;
-    std::vector<EnergyAccumulator> energyAcc_; ///< per sphere (deterministic sums)
-    std::vector<double> clumpDampingAcc_, clumpWorkAcc_;
-    double boundaryWork_ = 0;
-    double initialEnergy_ = 0;
-    bool energyStarted_ = false;
-    double energyScale_ = 0;
+    // The previous velocities (st_.previousVelocity ...) are kept only on the steps after which the
+    // ledger can be read (the last step of a step() call and the guard checks), so the ledger costs
+    // almost nothing in between.
 
     // guards
     std::vector<OverlapAlarm> alarms_; ///< per thread

@@ -47,6 +47,10 @@ public:
     caseio::StageInfo& stageInfo() { return info_; }
     /// Throws InputError when the input stage is missing, naming the tool that makes it.
     void requireInput() const;
+    /// Every setting the run depends on, one "what = value" line each: every key of every dictionary the
+    /// tool read (whether a default, the preset, the file or -set gave it), and the digest of the input
+    /// stage's state files. A checkpoint keeps these lines; a resume compares them (resumeMismatch).
+    std::string runIdentity() const;
 
 private:
     friend int run(int, char**, const ToolSpec&, const std::function<void(Context&)>&);
@@ -59,6 +63,10 @@ private:
     int threads_ = 1;
     caseio::StageInfo info_;
 };
+
+/// The first line that differs between the identity a checkpoint recorded and the current one, said for
+/// a user ("system/runCyclicDict load.frequency: 20 at the checkpoint, 50 now"); empty when they agree.
+std::string resumeMismatch(const std::string& recorded, const std::string& current);
 
 /// Run a tool: parse the command line, print the banner, read the dictionaries, call `job`, map its
 /// exceptions to exit codes. Returns the exit code for main.

@@ -1,0 +1,80 @@
+#pragma once
+// The engine's record types: bonds and their failures, walls, and the settings of a run. They are rows
+// of the state tables (State.h) and the vocabulary of the Simulation's interface.
+
+#include "bdem/core/Material.h"
+#include "bdem/core/Types.h"
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace bdem::core {
+
+enum class BondState : std::uint8_t { Intact = 0, BrokenTension = 1, BrokenShear = 2 };
+
+/// A contact bond between two spheres (normally members of one cluster).
+struct Bond {
+    std::int32_t i = -1, j = -1; ///< sphere indices, i < j
+    BondStrength strength;
+    BondState state = BondState::Intact;
+};
+
+/// What the engine records when a bond fails.
+struct BondBreak {
+    double time = 0;          ///< simulated time [s]
+    std::int64_t step = 0;    ///< step index
+    std::int32_t bond = -1;   ///< index into bonds()
+    std::int32_t sphereI = -1, sphereJ = -1;
+    std::int32_t group = -1;  ///< group (cluster) id of sphere i
+    BondState mode = BondState::BrokenTension;
+    Vec3 position = Vec3::Zero(); ///< contact point [m]
+    double normalForce = 0;  ///< normal force at failure, tension negative [N]
+    double shearForce = 0;   ///< shear force magnitude at failure [N]
+};
+
+enum class WallKind : std::uint8_t { Plane, Mesh };
+
+/// A wall: an infinite one-sided plane or a set of triangle facets, moving rigidly by translation.
+struct Wall {
+    WallKind kind = WallKind::Plane;
+    std::string name;
+    Vec3 point = Vec3::Zero();  ///< plane: a point on it
+    Vec3 normal = Vec3::UnitZ(); ///< plane: unit normal pointing to the side where spheres are
+    std::vector<std::array<Vec3, 3>> facets; ///< mesh: triangles
+    WallMaterial material;
+    Vec3 velocity = Vec3::Zero(); ///< prescribed translation velocity [m/s]
+    /// Force control: when servo is on, velocity along servoAxis is set each step to
+    /// gain * (targetForce - measured), clipped to maxSpeed; measured = force on spheres . servoAxis.
+    bool servo = false;
+    Vec3 servoAxis = Vec3::UnitZ();
+    double servoTargetForce = 0; ///< [N]
+    double servoGain = 0;        ///< [m/(N s)]
+    double servoMaxSpeed = 0;    ///< [m/s]
+    Vec3 force = Vec3::Zero();   ///< total force the wall exerted on spheres in the last step [N]
+    Vec3 displacementSinceBuild = Vec3::Zero();
+    Vec3 lastMove = Vec3::Zero(); ///< translation in the last step
+};
+
+/// Settings of a run; all validated by Simulation::setSettings.
+struct Settings {
+    Vec3 gravity = Vec3(0, 0, -9.81);   ///< [m/s^2]
+    double localDamping = 0.0;          ///< PFC local damping alpha, [0, 1)
+    double neighbourSkin = 0.0;         ///< Verlet skin [m]; 0 picks 0.2 * mean radius
+    StiffnessConvention stiffnessConvention = StiffnessConvention::PerBallSeries;
+    bool trackEnergy = true;            ///< keep the energy ledger (friction, damping, dashpot losses)
+    int threads = 1;
+    /// Guards: a contact overlap above this fraction of the smaller radius stops the run.
+    double maxOverlapRatio = 0.5;
+    /// Guard: the run stops when |energy residual| exceeds this fraction of the energy scale.
+    double maxEnergyResidualRatio = 0.5;
+    /// Guard: bodies outside this box stop the run (default: unbounded).
+    Vec3 domainMin = Vec3::Constant(-std::numeric_limits<double>::infinity());
+    Vec3 domainMax = Vec3::Constant(std::numeric_limits<double>::infinity());
+    /// Steps between the guard checks that need a full pass (energy balance).
+    int guardInterval = 1000;
+};
+
+} // namespace bdem::core

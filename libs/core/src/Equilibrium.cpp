@@ -1,0 +1,110 @@
+// Equilibrium measures: the unbalanced-force ratios (per sphere and per particle) and the statistics
+// of the contact network.
+#include "bdem/core/Simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace bdem::core {
+
+double Simulation::unbalancedForceRatio() const {
+    const Vec3 g = st_.settings.gravity;
+    double unbalanced = 0;
+    std::size_t bodies = 0;
+    for (std::size_t s = 0; s < st_.radius.size(); ++s) {
+        if (st_.clump[s] >= 0 || st_.dofs[s] == FixAll) continue;
+        unbalanced += (st_.force[s] + st_.mass[s] * g).norm();
+        ++bodies;
+    }
+    for (std::size_t c = 0; c < st_.clumpMass.size(); ++c) {
+        if (st_.clumpDofs[c] == FixAll) continue;
+        unbalanced += (st_.clumpForce[c] + st_.clumpMass[c] * g + st_.clumpExternalForce[c]).norm();
+        ++bodies;
+    }
+    const ContactStatistics stats = contactStatistics();
+    if (bodies == 0) return 0.0;
+    if (stats.meanForce <= 0) return INFINITY;
+    return unbalanced / static_cast<double>(bodies) / stats.meanForce;
+}
+
+double Simulation::particleUnbalancedForceRatio() const {
+    const Vec3 g = st_.settings.gravity;
+    // net force per particle: spheres of one group (a bonded cluster) together, others alone
+    std::map<int, Vec3> groupForce;
+    double unbalanced = 0;
+    std::size_t bodies = 0;
+    for (std::size_t s = 0; s < st_.radius.size(); ++s) {
+        if (st_.clump[s] >= 0 || st_.dofs[s] == FixAll) continue;
+        const Vec3 net = st_.force[s] + st_.mass[s] * g;
+        if (st_.group[s] >= 0) {
+            auto [it, added] = groupForce.try_emplace(st_.group[s], Vec3::Zero());
+            it->second += net;
+        } else {
+            unbalanced += net.norm();
+            ++bodies;
+        }
+    }
+    for (const auto& [group, net] : groupForce) unbalanced += net.norm();
+    bodies += groupForce.size();
+    for (std::size_t c = 0; c < st_.clumpMass.size(); ++c) {
+        if (st_.clumpDofs[c] == FixAll) continue;
+        unbalanced += (st_.clumpForce[c] + st_.clumpMass[c] * g + st_.clumpExternalForce[c]).norm();
+        ++bodies;
+    }
+    // mean force of contacts between particles (bonds and contacts inside one group excluded), and only
+    // where a free body takes part: the forces among held bodies say nothing about the moving ones
+    auto held = [&](std::size_t s) {
+        return st_.clump[s] >= 0 ? st_.clumpDofs[st_.clump[s]] == FixAll : st_.dofs[s] == FixAll;
+    };
+    double total = 0;
+    std::size_t count = 0;
+    if (!st_.pairStart.empty())
+        for (std::size_t i = 0; i < st_.radius.size(); ++i)
+            for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
+                const int j = st_.pairJ[p];
+                if (st_.pairBond[p] >= 0 || (st_.group[i] >= 0 && st_.group[i] == st_.group[j])) continue;
+                if (held(i) && held(static_cast<std::size_t>(j))) continue;
+                const double f = st_.pairForce[p].norm();
+                if (f <= 0) continue;
+                total += f;
+                ++count;
+            }
+    for (std::size_t s = 0; s + 1 < st_.wallStart.size(); ++s) {
+        if (held(s)) continue;
+        for (int k = st_.wallStart[s]; k < st_.wallStart[s + 1]; ++k) {
+            const double f = st_.wallContactForce[k].norm();
+            if (f <= 0) continue;
+            total += f;
+            ++count;
+        }
+    }
+    if (bodies == 0) return 0.0;
+    if (count == 0) return INFINITY;
+    return unbalanced / static_cast<double>(bodies) / (total / static_cast<double>(count));
+}
+
+ContactStatistics Simulation::contactStatistics() const {
+    ContactStatistics stats;
+    double total = 0;
+    for (std::size_t p = 0; p < st_.pairForce.size(); ++p) {
+        const double f = st_.pairForce[p].norm();
+        if (f <= 0) continue;
+        ++stats.sphereContacts;
+        total += f;
+        stats.maxForce = std::max(stats.maxForce, f);
+    }
+    for (const Vec3& force : st_.wallContactForce) {
+        const double f = force.norm();
+        if (f <= 0) continue;
+        ++stats.wallContacts;
+        total += f;
+        stats.maxForce = std::max(stats.maxForce, f);
+    }
+    for (const Bond& bond : st_.bonds) stats.intactBonds += bond.state == BondState::Intact;
+    const std::size_t count = stats.sphereContacts + stats.wallContacts;
+    stats.meanForce = count ? total / static_cast<double>(count) : 0.0;
+    return stats;
+}
+
+} // namespace bdem::core
