@@ -76,3 +76,26 @@ TEST(Wall, WorkOfAMovingWallIsBooked) {
     EXPECT_GT(e.boundaryWork, 1e-6); // the piston compressed the sphere
     EXPECT_LT(std::abs(e.residual()) / e.boundaryWork, 1e-2);
 }
+
+// The step bound of a contact with a mesh facet took the z axis as the contact normal; for a clump the
+// arm to the contact point then points the wrong way. The same clump against a vertical plane and against
+// a vertical facet in the same place must get the same critical step.
+TEST(Wall, AMeshFacetBoundsTheStepLikeThePlaneItLiesIn) {
+    const double k = 1e6;
+    const auto criticalStep = [&](bool mesh) {
+        core::Simulation sim;
+        sim.setSettings(settings());
+        const int m = sim.addMaterial(material(k, 0.4 * k, 0.5));
+        if (mesh)
+            sim.addMesh("side", {{Vec3(0, -1, -1), Vec3(0, 1, -1), Vec3(0, 0, 1)}}, wallMaterial(k, 0.4 * k, 0.5));
+        else
+            sim.addPlane("side", Vec3(0, 0, 0), Vec3(1, 0, 0), wallMaterial(k, 0.4 * k, 0.5));
+        // an uneven dumbbell along z, both spheres touching the wall at x = 0
+        sim.addClump({Vec3(0.0195, 0, 0), Vec3(0.0145, 0, 0.05)}, {0.02, 0.015}, m);
+        sim.setAutomaticTimeStep(0.5);
+        return sim.criticalTimeStep();
+    };
+    const double plane = criticalStep(false), facet = criticalStep(true);
+    ASSERT_TRUE(std::isfinite(plane));
+    EXPECT_NEAR(facet / plane, 1.0, 1e-12);
+}

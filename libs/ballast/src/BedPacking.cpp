@@ -107,11 +107,11 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     core::Material scaled = materials.ballast;
     scaled.density *= settings.densityScale;
     const int ballast = sim.addMaterial(scaled);
-    sim.addPlane("floor", Vec3(0, 0, 0), Vec3(0, 0, 1), materials.wall);
+    const int floorWall = sim.addPlane("floor", Vec3(0, 0, 0), Vec3(0, 0, 1), materials.wall);
     sim.addPlane("sideLow", Vec3(-halfWidth, 0, 0), Vec3(1, 0, 0), materials.wall);
     sim.addPlane("sideHigh", Vec3(halfWidth, 0, 0), Vec3(-1, 0, 0), materials.wall);
-    sim.addPlane("endLow", Vec3(0, 0, 0), Vec3(0, 1, 0), materials.wall);
-    sim.addPlane("endHigh", Vec3(0, length, 0), Vec3(0, -1, 0), materials.wall);
+    const int endLowWall = sim.addPlane("endLow", Vec3(0, 0, 0), Vec3(0, 1, 0), materials.wall);
+    const int endHighWall = sim.addPlane("endHigh", Vec3(0, length, 0), Vec3(0, -1, 0), materials.wall);
     std::vector<int> clumpTemplate;
     for (std::size_t p = 0; p < placed.size(); ++p) {
         const core::MassProperties props = clusterMassProperties(placed[p].centres, placed[p].radius, scaled.density);
@@ -176,7 +176,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     }
     state = core::keepSpheres(state, keep);
     // floor and ends stay; the plate and the vertical sides go (the lists are rebuilt on loading)
-    state.walls = {state.walls[0], state.walls[3], state.walls[4]};
+    state.walls = {state.walls[floorWall], state.walls[endLowWall], state.walls[endHighWall]};
     state.prepared = false;
     state.energyStarted = false;
     result.clusterTemplate = keptTemplate;

@@ -3,6 +3,7 @@
 #include "bdem/base/Checksum.h"
 #include "bdem/base/Error.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -154,6 +155,96 @@ std::string hex64(std::uint64_t value) {
     return text;
 }
 } // namespace
+
+namespace {
+bool processGone(long pid) { return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH; }
+
+std::string thisHost() {
+    char name[256] = {};
+    ::gethostname(name, sizeof name - 1);
+    return name;
+}
+
+/// A stage folder holds a whole stage once its stageInfo verifies.
+bool completeStage(const fs::path& folder) {
+    if (!fs::is_regular_file(folder / "stageInfo")) return false;
+    try {
+        verifyStage(folder);
+        return true;
+    } catch (const InputError&) {
+        return false;
+    }
+}
+} // namespace
+
+CaseLock::CaseLock(const CaseDirectory& c, const std::string& tool) : file_(c.root() / "stages" / ".lock") {
+    fs::create_directories(file_.parent_path());
+    const std::string me = std::to_string(::getpid()) + " " + thisHost() + " " + tool + "\n";
+    for (int attempt = 0; attempt < 2; ++attempt) {
+        const int fd = ::open(file_.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+        if (fd >= 0) {
+            const ssize_t written = ::write(fd, me.data(), me.size());
+            ::close(fd);
+            if (written != static_cast<ssize_t>(me.size())) throw Error("cannot write the case lock '" + file_.string() + "'");
+            return;
+        }
+        std::ifstream in(file_);
+        long pid = 0;
+        std::string host, holder;
+        in >> pid >> host >> holder;
+        if (host == thisHost() && processGone(pid)) {
+            note_ = "took over the case lock of " + holder + " (pid " + std::to_string(pid) + "), which is gone";
+            fs::remove(file_);
+            continue;
+        }
+        throw InputError("the case '" + c.root().string() + "' is being written by " + (holder.empty() ? "another tool" : holder) +
+                         " (pid " + std::to_string(pid) + " on " + host + "; lock " + file_.string() +
+                         "); wait for it to end, or remove the lock if that process is gone");
+    }
+    throw InputError("cannot take the case lock '" + file_.string() + "'");
+}
+
+CaseLock::~CaseLock() {
+    std::error_code ignored;
+    fs::remove(file_, ignored);
+}
+
+std::vector<std::string> recoverInterruptedCommits(const CaseDirectory& c) {
+    std::vector<std::string> done;
+    const fs::path stages = c.root() / "stages";
+    if (!fs::is_directory(stages)) return done;
+    // leftovers: .<name>.old-<pid> (the old stage set aside) and .<name>.partial-<pid> (the new one)
+    struct Leftover {
+        fs::path old, partial;
+    };
+    std::map<std::string, Leftover> byStage;
+    for (const auto& entry : fs::directory_iterator(stages)) {
+        const std::string file = entry.path().filename().string();
+        for (const std::string marker : {".old-", ".partial-"}) {
+            const auto at = file.rfind(marker);
+            if (file.empty() || file[0] != '.' || at == std::string::npos) continue;
+            if (!processGone(std::strtol(file.c_str() + at + marker.size(), nullptr, 10))) continue;
+            Leftover& l = byStage[file.substr(1, at - 1)];
+            (marker == ".old-" ? l.old : l.partial) = entry.path();
+        }
+    }
+    for (const auto& [name, l] : byStage) {
+        const fs::path stage = stages / name;
+        if (l.old.empty()) continue; // a partial alone is an unfinished write; StageWriter clears it
+        if (fs::exists(stage)) {
+            fs::remove_all(l.old);
+            done.push_back("stage " + name + ": removed the old copy that a finished commit left (" + l.old.filename().string() + ")");
+        } else if (!l.partial.empty() && completeStage(l.partial)) {
+            fs::rename(l.partial, stage);
+            fs::remove_all(l.old);
+            done.push_back("stage " + name + ": completed a commit that was interrupted between its renames");
+        } else {
+            fs::rename(l.old, stage);
+            done.push_back("stage " + name + ": rolled back a commit that was interrupted before its new stage was whole");
+        }
+    }
+    return done;
+}
 
 void verifyStage(const fs::path& folder) {
     const fs::path file = folder / "stageInfo";

@@ -508,6 +508,8 @@ void verifyManifest(const fs::path& folder) {
 
 } // namespace
 
+int stateFormatVersion() { return static_cast<int>(kFormatVersion); }
+
 void writeState(const fs::path& folder, const core::State& s, const StateExtras& extras) {
     fs::create_directories(folder);
     for (const char* file : kStateFiles) writePolyData(folder / file, stateFileData(file, s, extras));

@@ -3,6 +3,7 @@
 #include "bdem/base/Error.h"
 #include "bdem/base/Log.h"
 #include "bdem/base/Progress.h"
+#include "bdem/caseio/StateFile.h"
 #include "bdem/tool/Version.h"
 
 #include <boost/program_options.hpp>
@@ -233,6 +234,9 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
                  std::to_string(::getpid()) + "   date: " + timestamp());
         log.line("  command: " + commandLine);
         log.line("\\*---------------------------------------------------------------------------*/");
+        context.lock_ = std::make_unique<caseio::CaseLock>(*context.case_, spec.name);
+        if (!context.lock_->note().empty()) log.line(context.lock_->note());
+        for (const std::string& line : caseio::recoverInterruptedCommits(*context.case_)) log.line(line);
 
         // every -set must name a key of one of the tool's dictionaries
         for (const std::string& text : overrides) {
@@ -288,6 +292,7 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
 
         context.info_.set("tool", spec.name);
         context.info_.set("version", versionText());
+        context.info_.set("stateFormat", std::to_string(caseio::stateFormatVersion()));
         context.info_.set("commandLine", commandLine);
         context.info_.set("inputStage", context.input_.empty() ? "none" : context.input_);
         context.info_.set("threads", std::to_string(context.threads_));

@@ -1,12 +1,16 @@
 // The case directory: state files are lossless and a run continued from one is bit-identical; stages
 // are written whole or not at all; CSV tables carry their units.
 #include "SceneHelpers.h"
+#include "TempDir.h"
 
 #include "bdem/base/Error.h"
 #include "bdem/caseio/CaseDirectory.h"
 #include "bdem/caseio/StateFile.h"
 
 #include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <fstream>
@@ -16,16 +20,6 @@ using namespace bdem::test;
 namespace fs = std::filesystem;
 
 namespace {
-struct TempDir {
-    fs::path root;
-    TempDir() {
-        root = fs::temp_directory_path() /
-               ("bdemCaseIo" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-        fs::remove_all(root);
-        fs::create_directories(root);
-    }
-    ~TempDir() { fs::remove_all(root); }
-};
 
 template <class T>
 bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
@@ -40,7 +34,7 @@ void prepare(core::Simulation& sim) {
 } // namespace
 
 TEST(StateFile, WriteThenReadGivesTheSameTables) {
-    TempDir dir;
+    TempDir dir("bdemCaseIo");
     core::Simulation sim;
     prepare(sim);
     sim.step(3000);
@@ -73,7 +67,7 @@ TEST(StateFile, WriteThenReadGivesTheSameTables) {
 }
 
 TEST(StateFile, ContinuingFromTheFileIsBitIdentical) {
-    TempDir dir;
+    TempDir dir("bdemCaseIo");
     core::Simulation straight, first;
     prepare(straight);
     prepare(first);
@@ -91,7 +85,7 @@ TEST(StateFile, ContinuingFromTheFileIsBitIdentical) {
 }
 
 TEST(StateFile, MissingOrCorruptFilesAreInputErrors) {
-    TempDir dir;
+    TempDir dir("bdemCaseIo");
     EXPECT_THROW(caseio::readState(dir.root / "nothing"), InputError);
     core::Simulation sim;
     prepare(sim);
@@ -107,7 +101,7 @@ TEST(StateFile, MissingOrCorruptFilesAreInputErrors) {
 }
 
 TEST(Stage, RefusesToOverwriteAndLeavesTheStageAlone) {
-    TempDir dir;
+    TempDir dir("bdemCaseIo");
     caseio::CaseDirectory c(dir.root);
     {
         caseio::StageWriter w(c, "tool", false);
@@ -133,7 +127,7 @@ TEST(Stage, RefusesToOverwriteAndLeavesTheStageAlone) {
 }
 
 TEST(Stage, AFailedRunLeavesNoStage) {
-    TempDir dir;
+    TempDir dir("bdemCaseIo");
     caseio::CaseDirectory c(dir.root);
     try {
         caseio::StageWriter w(c, "tool", false);
@@ -148,7 +142,7 @@ TEST(Stage, AFailedRunLeavesNoStage) {
 }
 
 TEST(Csv, HeaderNamesQuantitiesAndUnits) {
-    TempDir dir;
+    TempDir dir("bdemCaseIo");
     caseio::CsvTable t({{"time", "s"}, {"load", "N"}});
     t.addRow({0.0, 1.5});
     t.addRow({0.1, -2.0});
@@ -160,4 +154,82 @@ TEST(Csv, HeaderNamesQuantitiesAndUnits) {
     EXPECT_EQ(header, "time [s],load [N]");
     EXPECT_EQ(row, "0,1.5");
     EXPECT_THROW(t.addRow({1.0}), Error);
+}
+
+namespace {
+/// The pid of a process that has ended (a child reaped at once).
+long deadPid() {
+    const pid_t child = ::fork();
+    if (child == 0) ::_exit(0);
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    return child;
+}
+
+fs::path committedStage(const caseio::CaseDirectory& c, const std::string& name, const std::string& text) {
+    caseio::StageWriter stage(c, name, true);
+    caseio::writeFileAtomically(stage.folder() / "data.txt", text);
+    stage.commit(caseio::StageInfo{});
+    return c.stage(name);
+}
+} // namespace
+
+TEST(CaseLock, ASecondWriterIsRefusedNamingTheHolder) {
+    TempDir dir("bdemCaseIo");
+    const caseio::CaseDirectory c(dir.root);
+    {
+        caseio::CaseLock first(c, "runCyclic");
+        try {
+            caseio::CaseLock second(c, "pushLateral");
+            FAIL() << "two writers held the case";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("runCyclic (pid " + std::to_string(::getpid())), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_NO_THROW(caseio::CaseLock again(c, "pushLateral")) << "the lock goes with its holder";
+}
+
+TEST(CaseLock, ALockLeftByAProcessThatIsGoneIsTakenOver) {
+    TempDir dir("bdemCaseIo");
+    const caseio::CaseDirectory c(dir.root);
+    fs::create_directories(dir.root / "stages");
+    char host[256] = {};
+    ::gethostname(host, sizeof host - 1);
+    caseio::writeFileAtomically(dir.root / "stages" / ".lock", std::to_string(deadPid()) + " " + host + " runCyclic\n");
+    caseio::CaseLock lock(c, "runCyclic");
+    EXPECT_NE(lock.note().find("took over"), std::string::npos);
+}
+
+// StageWriter::commit sets the old stage aside, renames the new one in, then removes the old one; a kill
+// at either point must leave a case that the next tool completes.
+TEST(StageWriter, ACommitKilledBetweenItsRenamesIsCompletedByTheNextTool) {
+    TempDir dir("bdemCaseIo");
+    const caseio::CaseDirectory c(dir.root);
+    const fs::path stage = committedStage(c, "runCyclic", "old\n");
+    const std::string pid = std::to_string(deadPid());
+    // a whole new stage under the partial name: one committed elsewhere and moved there
+    const fs::path partial = dir.root / "stages" / (".runCyclic.partial-" + pid);
+    fs::rename(committedStage(c, "scratch", "new\n"), partial);
+    fs::rename(stage, dir.root / "stages" / (".runCyclic.old-" + pid)); // the first rename was done
+    const auto done = caseio::recoverInterruptedCommits(c);
+    ASSERT_EQ(done.size(), 1u);
+    EXPECT_NE(done[0].find("completed"), std::string::npos) << done[0];
+    std::ifstream in(stage / "data.txt");
+    std::string text;
+    std::getline(in, text);
+    EXPECT_EQ(text, "new");
+    EXPECT_FALSE(fs::exists(dir.root / "stages" / (".runCyclic.old-" + pid)));
+}
+
+TEST(StageWriter, ACommitKilledBeforeItsNewStageWasWholeIsRolledBack) {
+    TempDir dir("bdemCaseIo");
+    const caseio::CaseDirectory c(dir.root);
+    const fs::path stage = committedStage(c, "pushLateral", "old\n");
+    const std::string pid = std::to_string(deadPid());
+    fs::rename(stage, dir.root / "stages" / (".pushLateral.old-" + pid));
+    fs::create_directories(dir.root / "stages" / (".pushLateral.partial-" + pid)); // no stageInfo: not whole
+    const auto done = caseio::recoverInterruptedCommits(c);
+    ASSERT_EQ(done.size(), 1u);
+    EXPECT_NE(done[0].find("rolled back"), std::string::npos) << done[0];
+    EXPECT_NO_THROW(caseio::verifyStage(stage));
 }

@@ -2,6 +2,7 @@
 // files without a line written for it, a state that breaks its declaration is an input error naming the
 // table and column, and damaged state files are refused before anything parses them.
 #include "SceneHelpers.h"
+#include "TempDir.h"
 
 #include "bdem/base/Error.h"
 #include "bdem/caseio/CaseDirectory.h"
@@ -19,16 +20,6 @@ using namespace bdem::test;
 namespace fs = std::filesystem;
 
 namespace {
-struct TempDir {
-    fs::path root;
-    TempDir() {
-        root = fs::temp_directory_path() /
-               ("bdemTables" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-        fs::remove_all(root);
-        fs::create_directories(root);
-    }
-    ~TempDir() { fs::remove_all(root); }
-};
 
 core::State everyFeatureState(int steps = 2000) {
     core::Simulation sim;
@@ -94,7 +85,7 @@ void writeBytes(const fs::path& file, const std::string& bytes) {
 } // namespace
 
 TEST(StateTables, EveryDeclaredColumnRoundTripsThroughTheStateFiles) {
-    TempDir dir;
+    TempDir dir("bdemTables");
     core::State a = everyFeatureState();
     scramble(a, 7);
     ASSERT_FALSE(a.pairJ.empty());
@@ -222,7 +213,7 @@ TEST(StateTables, APreparedStateWithoutLedgerStepsWithTheLedgerOn) {
 }
 
 TEST(StateTables, DamagedStateFilesAreInputErrorsNamingTheFile) {
-    TempDir dir;
+    TempDir dir("bdemTables");
     const core::State a = everyFeatureState(500);
     caseio::writeState(dir.root / "good", a);
     std::mt19937_64 rng(11);
@@ -262,7 +253,7 @@ TEST(StateTables, DamagedStateFilesAreInputErrorsNamingTheFile) {
 }
 
 TEST(StateTables, AStateWithoutItsManifestIsRefusedNamingTheFormat) {
-    TempDir dir;
+    TempDir dir("bdemTables");
     caseio::writeState(dir.root / "s", everyFeatureState(10));
     fs::remove(dir.root / "s" / "state.sums");
     try {
@@ -274,7 +265,7 @@ TEST(StateTables, AStateWithoutItsManifestIsRefusedNamingTheFormat) {
 }
 
 TEST(StateTables, ACommittedStageIsCheckedFileByFileAgainstItsStageInfo) {
-    TempDir dir;
+    TempDir dir("bdemTables");
     const caseio::CaseDirectory c(dir.root);
     {
         caseio::StageWriter stage(c, "packBed", false);

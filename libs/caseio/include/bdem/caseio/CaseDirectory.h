@@ -65,6 +65,28 @@ private:
     fs::path root_;
 };
 
+/// The case is written by one tool at a time: the lock file stages/.lock names the holder's pid, host and
+/// tool. A second writer gets an InputError naming them; a lock left by a process that is gone (same
+/// host) is taken over, and the constructor says so in `note`. Released when destroyed.
+class CaseLock {
+public:
+    CaseLock(const CaseDirectory& c, const std::string& tool);
+    ~CaseLock();
+    CaseLock(const CaseLock&) = delete;
+    CaseLock& operator=(const CaseLock&) = delete;
+    const std::string& note() const { return note_; }
+
+private:
+    fs::path file_;
+    std::string note_;
+};
+
+/// Completes or rolls back the stage commits that a kill interrupted (StageWriter::commit renames the
+/// old stage aside, then the new one in): a complete new stage whose old one was set aside is put in
+/// place, an old stage without a complete successor is put back, and what a finished commit left is
+/// removed. Only leftovers of processes that are gone are touched. Returns one line per action.
+std::vector<std::string> recoverInterruptedCommits(const CaseDirectory& c);
+
 /// Checks a committed stage against the checksums its stageInfo recorded at commit (every file of the
 /// stage, and stageInfo's own lines); throws InputError naming the damaged, missing or added file.
 void verifyStage(const fs::path& stageFolder);

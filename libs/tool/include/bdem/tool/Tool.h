@@ -57,6 +57,7 @@ private:
     explicit Context(const ToolSpec& spec) : spec_(spec) {}
     const ToolSpec& spec_;
     std::unique_ptr<caseio::CaseDirectory> case_;
+    std::unique_ptr<caseio::CaseLock> lock_;
     std::map<std::string, config::Dictionary> dictionaries_;
     std::string input_;
     bool overwrite_ = false, resume_ = false;
