@@ -80,7 +80,7 @@ void writeCyclicReports(const fs::path& folder, const ballast::CyclicRecord& rec
     Log::instance().line(line);
 }
 
-void moveSnapshots(const fs::path& snapshots, const fs::path& stage, const ballast::CyclicRecord& record) {
+void linkSnapshots(const fs::path& snapshots, const fs::path& stage, const ballast::CyclicRecord& record) {
     std::vector<std::pair<int, std::string>> found;
     for (const auto& entry : fs::directory_iterator(snapshots)) {
         const std::string name = entry.path().filename().string();
@@ -92,7 +92,17 @@ void moveSnapshots(const fs::path& snapshots, const fs::path& stage, const balla
             fs::remove_all(entry.path()); // a snapshot a killed run left half written
     }
     std::sort(found.begin(), found.end());
-    fs::rename(snapshots, stage / "snapshots");
+    // Hard links, not a move: until the stage is committed the work folder must stay whole, so that a
+    // kill between here and the commit loses nothing and -resume finds every snapshot where it was.
+    for (const auto& [cycle, name] : found) {
+        const fs::path target = stage / "snapshots" / name;
+        fs::create_directories(target);
+        for (const auto& file : fs::directory_iterator(snapshots / name)) {
+            std::error_code linkFailed;
+            fs::create_hard_link(file.path(), target / file.path().filename(), linkFailed);
+            if (linkFailed) fs::copy_file(file.path(), target / file.path().filename()); // another file system
+        }
+    }
     std::vector<std::pair<double, std::string>> entries;
     for (const auto& [cycle, name] : found) {
         const double time = cycle == 0 ? record.startTime : record.cycles[static_cast<std::size_t>(cycle - 1)][1];

@@ -10,8 +10,9 @@ namespace bdem::apps {
 void writeCyclicReports(const std::filesystem::path& folder, const ballast::CyclicRecord& record,
                         const ballast::CyclicSettings& settings, const core::State& final, double wallPerCycle);
 
-/// Move the snapshot states into the stage and index them in snapshots.pvd (times from the record).
-void moveSnapshots(const std::filesystem::path& snapshots, const std::filesystem::path& stage,
+/// Hard-link the snapshot states into the stage (the work folder stays whole until the commit) and index
+/// them in snapshots.pvd (times from the record).
+void linkSnapshots(const std::filesystem::path& snapshots, const std::filesystem::path& stage,
                    const ballast::CyclicRecord& record);
 
 } // namespace bdem::apps

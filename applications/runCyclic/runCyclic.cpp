@@ -203,7 +203,7 @@ void runCyclicLoad(tool::Context& ctx) {
     extras.numbers["cyclicSettings"] = {settings.frequency, static_cast<double>(settings.cycles)};
     caseio::writeState(stage.folder(), final, extras);
     apps::writeCyclicReports(ctx.caseDirectory().postProcessing("runCyclic"), record, settings, final, wallPerCycle);
-    apps::moveSnapshots(work.folder() / "snapshots", stage.folder(), record);
+    apps::linkSnapshots(work.folder() / "snapshots", stage.folder(), record);
     auto& info = ctx.stageInfo();
     const auto& lastCycle = record.cycles.back();
     info.set("cycles", std::to_string(settings.cycles));
