@@ -32,8 +32,10 @@ void Progress::update(double done, const std::string& details, bool force) {
     const double rate = now > 0 ? done / now : 0.0;
     if (total_ > 0) {
         const double eta = rate > 0 ? (total_ - done) / rate : INFINITY;
-        std::snprintf(head, sizeof head, "%s  %.0f/%.0f (%.0f%%)  %.3g /s  ETA %s", stage_.c_str(), done, total_,
-                      100.0 * done / total_, rate, formatDuration(eta).c_str());
+        // whole units as such, a part as two decimals: 0.6 of a cycle is not "1/2"
+        const int decimals = done == std::floor(done) ? 0 : 2;
+        std::snprintf(head, sizeof head, "%s  %.*f/%.0f (%.0f%%)  %.3g /s  ETA %s", stage_.c_str(), decimals, done, total_,
+                      std::floor(100.0 * done / total_), rate, formatDuration(eta).c_str());
     } else {
         std::snprintf(head, sizeof head, "%s  %.0f  %.3g /s", stage_.c_str(), done, rate);
     }

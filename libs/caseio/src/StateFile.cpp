@@ -79,16 +79,18 @@ vtkSmartPointer<vtkDataArray> newArrayOf() {
 }
 
 // The files hold no infinities (an unbounded guard box is one): ParaView 5.11 cannot parse the range
-// information VTK writes for them. Infinity is written as the largest double and read back as infinity;
-// no physical value comes near either.
+// information VTK writes for them. Infinity is written as 1e150, whose square VTK's vector-norm range
+// still holds, and anything at least that large is read back as infinity; no physical value of a state
+// comes near it.
+constexpr double kFileInfinity = 1e150;
 inline double toFile(double x) {
-    if (x == INFINITY) return std::numeric_limits<double>::max();
-    if (x == -INFINITY) return -std::numeric_limits<double>::max();
+    if (x == INFINITY) return kFileInfinity;
+    if (x == -INFINITY) return -kFileInfinity;
     return x;
 }
 inline double fromFile(double x) {
-    if (x == std::numeric_limits<double>::max()) return INFINITY;
-    if (x == -std::numeric_limits<double>::max()) return -INFINITY;
+    if (x >= kFileInfinity) return INFINITY;
+    if (x <= -kFileInfinity) return -INFINITY;
     return x;
 }
 

@@ -314,7 +314,9 @@ void Simulation::loadState(const State& s) {
         if (st_.clump[k] < 0) freeSpheres_.push_back(static_cast<std::int32_t>(k));
     rebuildLaws();
     if (!s.prepared) {
-        // the first step prepares everything, as for a new scene
+        // the first step prepares everything, as for a new scene: no history is carried into it from
+        // neighbour tables that may belong to other spheres or walls (after keepSpheres or a wall change)
+        forEachColumn(st_, Drop{});
         st_.prepared = false;
         return;
     }

@@ -164,7 +164,7 @@ void Simulation::computePairForces() {
                 }
                 const Vec3 moment = nrm.cross(shearTotal);
                 fi += f;
-                ti += ai * moment;
+                contact::addScaled(ti, ai, moment);
                 st_.pairForce[p] = f;
                 st_.pairTorqueJ[p] = aj * moment;
             }
@@ -192,7 +192,7 @@ void Simulation::computePairForces() {
                 const Vec3 f = slidingContact<kDashpot, kEnergy>(nrm, overlap, vRel, 0.0, law, rootMi, dt,
                                                                     contactShear, shearTotal, tally);
                 fi += f;
-                ti += dist * nrm.cross(shearTotal);
+                contact::addScaled(ti, dist, nrm.cross(shearTotal));
                 contactForce = f;
             }
             st_.force[i] = fi;

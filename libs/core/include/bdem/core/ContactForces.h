@@ -10,6 +10,15 @@
 
 namespace bdem::core::contact {
 
+/// y += a x, one component at a time: same arithmetic as Eigen's expression, but the force kernel is
+/// large enough that the compiler stops inlining Eigen's assignment loops there (measured: 9 % of a
+/// bonded bed's step went to those calls).
+[[gnu::always_inline]] inline void addScaled(Vec3& y, double a, const Vec3& x) {
+    y[0] += a * x[0];
+    y[1] += a * x[1];
+    y[2] += a * x[2];
+}
+
 /// Normal spring: kn times the overlap; negative in tension, which only an intact bond can carry [N].
 [[gnu::always_inline]] inline double normalSpring(double kn, double overlap) { return kn * overlap; }
 
@@ -26,15 +35,15 @@ namespace bdem::core::contact {
 [[gnu::always_inline]] inline void rotateShearIntoPlane(Vec3& shear, const Vec3& n, double spinAboutNormal, double dt) {
     const double before = shear.squaredNorm();
     if (before == 0.0) return;
-    shear -= shear.dot(n) * n;
-    shear += (spinAboutNormal * dt) * n.cross(shear);
+    addScaled(shear, -shear.dot(n), n);
+    addScaled(shear, spinAboutNormal * dt, n.cross(shear));
     const double after = shear.squaredNorm();
     if (after > 0.0) shear *= std::sqrt(before / after);
 }
 
 /// Incremental shear: the spring takes ks times the tangential relative displacement of this step.
 [[gnu::always_inline]] inline void addShearIncrement(Vec3& shear, double ks, double dt, const Vec3& tangentialVelocity) {
-    shear += (ks * dt) * tangentialVelocity;
+    addScaled(shear, ks * dt, tangentialVelocity);
 }
 
 /// Coulomb cap: a shear force above `limit` slides back onto it. Returns the magnitude it had before
