@@ -11,6 +11,10 @@ function(bdem_add_gtest name)
   gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
   add_dependencies(bdem_gtests ${name})
 endfunction()
+# Where tutorial.normal runs the tutorials (the tutorialBed fixture that the apps tests copy). The
+# sanitizer build of Alltest points it at the Release build's folder and runs the apps tests on that
+# fixture without making its own (ctest -FS tutorialBed): the stage files are the same format.
+set(BDEM_TUTORIAL_WORK ${PROJECT_BINARY_DIR}/tutorialRuns CACHE PATH "work folder of the tutorial tests")
 add_subdirectory(unit)
 add_subdirectory(physics)
 add_subdirectory(apps)

@@ -183,9 +183,8 @@ void analyse(tool::Context& ctx) {
     }
     caseio::StageWriter stage(ctx.caseDirectory(), "analyseBreakage", ctx.overwrite());
     writePointLayer(stage.folder() / "breaks.vtp", cases.front().counts);
-    const fs::path out = ctx.caseDirectory().postProcessing("analyseBreakage");
-    writeTables(out, cases);
-    writePlots(out, cases);
+    writeTables(stage.reports(), cases);
+    writePlots(stage.reports(), cases);
     logTable(cases);
     auto& info = ctx.stageInfo();
     info.set("brokenInTension", std::to_string(cases.front().counts.tension));

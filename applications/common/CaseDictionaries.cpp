@@ -6,23 +6,24 @@ using namespace config;
 
 const Schema& materialsSchema() {
     static const Schema schema = [] {
+        const ballast::MaterialSet defaults{}; // Table 1, as the library declares it
         Schema s("constant/materials", "contact and bond properties (defaults: Table 1 of the reference study)");
         s.choice("contact.stiffnessConvention", "perBallSeries", {"perBallSeries", "perContact"},
                  "perBallSeries: each body carries kn, ks and a contact takes them in series (PFC 4, the study's "
                  "reading); perContact: the values are the contact's")
-            .real("ballast.normalStiffness", 1e8, positive(), "ballast sphere normal stiffness kn [N/m]")
-            .real("ballast.shearStiffness", 1e8, positive(), "ballast sphere shear stiffness ks [N/m]")
-            .real("ballast.friction", 0.5, nonNegative(), "ballast friction coefficient [-]")
-            .real("ballast.density", 2600, positive(), "ballast density [kg/m^3]")
-            .real("ballast.bondNormalStrength", 3000, positive(), "contact bond tensile strength [N]")
-            .real("ballast.bondShearStrength", 3000, positive(), "contact bond shear strength [N]")
-            .real("sleeper.normalStiffness", 5e7, positive(), "sleeper sphere normal stiffness kn [N/m]")
-            .real("sleeper.shearStiffness", 5e7, positive(), "sleeper sphere shear stiffness ks [N/m]")
-            .real("sleeper.friction", 0.5, nonNegative(), "sleeper friction coefficient [-]")
-            .real("sleeper.density", 2800, positive(), "sleeper density [kg/m^3]")
-            .real("wall.normalStiffness", 1e9, positive(), "wall normal stiffness kn [N/m]")
-            .real("wall.shearStiffness", 1e9, positive(), "wall shear stiffness ks [N/m]")
-            .real("wall.friction", 0.5, nonNegative(), "wall friction coefficient [-]");
+            .real("ballast.normalStiffness", defaults.ballast.normalStiffness, positive(), "ballast sphere normal stiffness kn [N/m]")
+            .real("ballast.shearStiffness", defaults.ballast.shearStiffness, positive(), "ballast sphere shear stiffness ks [N/m]")
+            .real("ballast.friction", defaults.ballast.friction, nonNegative(), "ballast friction coefficient [-]")
+            .real("ballast.density", defaults.ballast.density, positive(), "ballast density [kg/m^3]")
+            .real("ballast.bondNormalStrength", defaults.bond.normal, positive(), "contact bond tensile strength [N]")
+            .real("ballast.bondShearStrength", defaults.bond.shear, positive(), "contact bond shear strength [N]")
+            .real("sleeper.normalStiffness", defaults.sleeper.normalStiffness, positive(), "sleeper sphere normal stiffness kn [N/m]")
+            .real("sleeper.shearStiffness", defaults.sleeper.shearStiffness, positive(), "sleeper sphere shear stiffness ks [N/m]")
+            .real("sleeper.friction", defaults.sleeper.friction, nonNegative(), "sleeper friction coefficient [-]")
+            .real("sleeper.density", defaults.sleeper.density, positive(), "sleeper density [kg/m^3]")
+            .real("wall.normalStiffness", defaults.wall.normalStiffness, positive(), "wall normal stiffness kn [N/m]")
+            .real("wall.shearStiffness", defaults.wall.shearStiffness, positive(), "wall shear stiffness ks [N/m]")
+            .real("wall.friction", defaults.wall.friction, nonNegative(), "wall friction coefficient [-]");
         return s;
     }();
     return schema;
@@ -32,15 +33,16 @@ const Schema& bedSectionSchema() {
     static const Schema schema = [] {
         // The upper bounds are far beyond any track (100 m wide, 10 m deep) and keep the packing's cell
         // arithmetic finite: a width of 1e308 would overflow the integer cell indices before any check.
+        const geometry::BedSectionSize defaults{}; // the code cross-section, as the library declares it
         Schema s("constant/bedSection", "ballast bed cross-section (x along the sleeper, z up, formation at z = 0)");
-        s.real("section.topWidth", 3.6, openRange(0, 100), "bed top width, measured at the crib level [m]")
-            .real("section.thickness", 0.35, openRange(0, 10), "ballast thickness under the sleeper base [m]")
-            .real("section.slope", 1.75, closed(0, 100), "side slope, horizontal run per unit rise (1:1.75) [-]")
-            .real("section.shoulderHeap", 0.15, closed(0, 10), "shoulder heaped above the crib level [m]")
-            .real("section.cribHeight", 0.185, closed(0, 10),
+        s.real("section.topWidth", defaults.topWidth, openRange(0, 100), "bed top width, measured at the crib level [m]")
+            .real("section.thickness", defaults.thickness, openRange(0, 10), "ballast thickness under the sleeper base [m]")
+            .real("section.slope", defaults.slope, closed(0, 100), "side slope, horizontal run per unit rise (1:1.75) [-]")
+            .real("section.shoulderHeap", defaults.shoulderHeap, closed(0, 10), "shoulder heaped above the crib level [m]")
+            .real("section.cribHeight", defaults.cribHeight, closed(0, 10),
                   "crib surface above the sleeper base: the sleeper's height at its centre [m]")
-            .real("section.shoulderStart", 1.3, openRange(0, 50), "|x| where the shoulder heap begins: the sleeper end [m]")
-            .real("section.modelLength", 0.6, openRange(0, 100), "model length along the track: one sleeper spacing [m]");
+            .real("section.shoulderStart", defaults.shoulderStart, openRange(0, 50), "|x| where the shoulder heap begins: the sleeper end [m]")
+            .real("section.modelLength", defaults.modelLength, openRange(0, 100), "model length along the track: one sleeper spacing [m]");
         return s;
     }();
     return schema;
@@ -80,9 +82,10 @@ geometry::BedSectionSize readBedSection(const Dictionary& d) {
 }
 
 void addRelaxationKeys(Schema& s) {
+    const ballast::RelaxSettings defaults{}; // the library's own defaults, where it has them
     s.real("run.timeStepSafety", 0.5, openRange(0, 1), "time step as a fraction of the critical one [-]")
-        .integer("run.checkInterval", 200, closed(1, 1e7), "steps between convergence checks [-]")
-        .real("run.kineticDecay", 0.01, openRange(0, 1),
+        .integer("run.checkInterval", defaults.checkInterval, closed(1, 1e7), "steps between convergence checks [-]")
+        .real("run.kineticDecay", defaults.kineticDecay, openRange(0, 1),
               "a phase ends only when its kinetic energy has fallen below this fraction of its peak [-]")
         .choice("relax.particles", "rigid", {"rigid", "bonded"},
                 "rigid: the ballast relaxes as rigid particles (a step several times longer), then its bonds "

@@ -17,6 +17,7 @@ namespace {
 
 const config::Schema& generateGradationDict() {
     static const config::Schema schema = [] {
+        const ballast::ClusterRule defaults{};
         config::Schema s("system/generateGradationDict", "particle sizes and cluster shapes");
         s.text("curve.file", "constant/gradation.csv",
                "sieve curve (CSV: sieve size [mm], passing [%], optional lower/upper band [%]), relative to the "
@@ -29,20 +30,19 @@ const config::Schema& generateGradationDict() {
                   "expected porosity of the packed bed, counting the voids inside the clusters (basis bedSection) [-]")
             .real("amount.overfill", 1.15, config::atLeast(1),
                   "extra ballast so the compacted bed overfills the section before trimming [-]")
-            .integer("clusters.minSpheres", 8, config::closed(4, 1000), "spheres in a particle of the smallest size [-]")
-            .integer("clusters.maxSpheres", 50, config::closed(4, 1000), "spheres in a particle of the largest size [-]")
-            .real("clusters.smallestSize", 0.016, config::positive(),
+            .integer("clusters.minSpheres", defaults.minSpheres, config::closed(4, 1000), "spheres in a particle of the smallest size [-]")
+            .integer("clusters.maxSpheres", defaults.maxSpheres, config::closed(4, 1000), "spheres in a particle of the largest size [-]")
+            .real("clusters.smallestSize", defaults.smallestSize, config::positive(),
                   "lower end of the size interval below the first sieve [m]")
-            .real("clusters.sizeScale", 1.0, config::positive(),
+            .real("clusters.sizeScale", defaults.sizeScale, config::positive(),
                   "multiply every particle size by this (a speed/accuracy knob; 1 is the real gradation) [-]");
         return s;
     }();
     return schema;
 }
 
-void writeGradationReport(const tool::Context& ctx, const ballast::SieveCurve& curve, double sizeScale,
+void writeGradationReport(const std::filesystem::path& out, const ballast::SieveCurve& curve, double sizeScale,
                           const std::vector<ballast::ClusterTemplate>& particles, double density) {
-    const auto out = ctx.caseDirectory().postProcessing("generateGradation");
     std::vector<double> sizes, masses;
     caseio::CsvTable table({{"particle", "-"}, {"sieve size", "m"}, {"spheres", "-"}, {"sphere radius", "m"}, {"mass", "kg"}});
     for (std::size_t p = 0; p < particles.size(); ++p) {
@@ -82,14 +82,26 @@ void writeGradationReport(const tool::Context& ctx, const ballast::SieveCurve& c
     caseio::plotPng(out / "gradation.png", plot);
 }
 
+/// The user wrote the key, not the resolved path: every message about the curve names both.
+ballast::SieveCurve readCurve(const tool::Context& ctx, const std::string& curveFile) {
+    if (curveFile == "specialGradeMidline") return ballast::specialGradeMidline();
+    const std::string key = "system/generateGradationDict: 'curve.file' = '" + curveFile + "'";
+    const std::filesystem::path file = ctx.caseDirectory().root() / curveFile;
+    if (!std::filesystem::is_regular_file(file))
+        throw InputError(key + ": no such file (" + file.string() +
+                         "); give specialGradeMidline or a CSV file relative to the case, e.g. constant/gradation.csv");
+    try {
+        return ballast::readSieveCurve(file);
+    } catch (const InputError& e) {
+        throw InputError(key + ": " + e.what());
+    }
+}
+
 void generate(tool::Context& ctx) {
     const auto& dict = ctx.dictionary("system/generateGradationDict");
     const ballast::MaterialSet materials = apps::readMaterials(ctx.dictionary("constant/materials"));
     const geometry::BedSection section(apps::readBedSection(ctx.dictionary("constant/bedSection")), "constant/bedSection");
-    const std::string curveFile = dict.text("curve.file");
-    const ballast::SieveCurve curve = curveFile == "specialGradeMidline"
-                                          ? ballast::specialGradeMidline()
-                                          : ballast::readSieveCurve(ctx.caseDirectory().root() / curveFile);
+    const ballast::SieveCurve curve = readCurve(ctx, dict.text("curve.file"));
     ballast::ClusterRule rule;
     rule.minSpheres = static_cast<int>(dict.integer("clusters.minSpheres"));
     rule.maxSpheres = static_cast<int>(dict.integer("clusters.maxSpheres"));
@@ -127,7 +139,7 @@ void generate(tool::Context& ctx) {
     extras.numbers["sieveSize"] = sieveSizes;
     extras.rng = rng.state();
     caseio::writeState(stage.folder(), ballast::templatesToState(particles, materials), extras);
-    writeGradationReport(ctx, curve, rule.sizeScale, particles, materials.ballast.density);
+    writeGradationReport(stage.reports(), curve, rule.sizeScale, particles, materials.ballast.density);
     ctx.stageInfo().set("particles", std::to_string(particles.size()));
     ctx.stageInfo().set("spheres", std::to_string(spheres));
     ctx.stageInfo().set("solidVolume", formatNumber(volume));

@@ -21,33 +21,35 @@ namespace {
 const config::Schema& packBedDict() {
     static const config::Schema schema = [] {
         using namespace config;
+        // every default is the library's own, so the two cannot drift apart
+        const ballast::PackingSettings defaults{};
         Schema s("system/packBedDict", "gravity deposition, compaction, trimming and relaxation of the bed");
-        s.real("packing.timeStepSafety", 0.5, openRange(0, 1), "time step as a fraction of the critical one [-]")
-            .real("packing.densityScale", 100, atLeast(1),
+        s.real("packing.timeStepSafety", defaults.timeStepSafety, openRange(0, 1), "time step as a fraction of the critical one [-]")
+            .real("packing.densityScale", defaults.densityScale, atLeast(1),
                   "mass scaling while raining and compacting, both quasi-static (1 = real density) [-]")
-            .integer("packing.checkInterval", 200, closed(1, 1e7), "steps between convergence checks [-]")
-            .real("packing.kineticDecay", 0.01, openRange(0, 1),
+            .integer("packing.checkInterval", defaults.checkInterval, closed(1, 1e7), "steps between convergence checks [-]")
+            .real("packing.kineticDecay", defaults.kineticDecay, openRange(0, 1),
                   "a phase ends only when its kinetic energy has fallen below this fraction of its peak [-]")
-            .integer("placement.tries", 40, closed(1, 1e6), "random tries per particle before the level rises [-]")
-            .real("placement.levelStep", 0.25, positive(), "level rise after failed tries, in bounding radii [-]")
-            .real("rain.damping", 0.7, halfOpen(0, 1), "local damping while raining [-]")
-            .real("rain.ratio", 0.05, positive(), "rain ends below this unbalanced-force ratio [-]")
-            .real("rain.maxTime", 3.0, positive(), "longest simulated rain [s]")
+            .integer("placement.tries", defaults.placementTries, closed(1, 1e6), "random tries per particle before the level rises [-]")
+            .real("placement.levelStep", defaults.placementLevelStep, positive(), "level rise after failed tries, in bounding radii [-]")
+            .real("rain.damping", defaults.rainDamping, halfOpen(0, 1), "local damping while raining [-]")
+            .real("rain.ratio", defaults.rainRatio, positive(), "rain ends below this unbalanced-force ratio [-]")
+            .real("rain.maxTime", defaults.rainMaxTime, positive(), "longest simulated rain [s]")
             .choice("compaction.control", "force", {"force", "displacement", "none"},
                     "force: plate servo-controlled to compaction.pressure; displacement: plate driven down to "
                     "compaction.level; none: no plate")
-            .real("compaction.pressure", 50e3, positive(), "plate pressure at the real density [Pa]")
-            .real("compaction.level", 0.35, positive(), "final plate level for displacement control [m]")
-            .real("compaction.speed", 0.1, positive(), "plate speed limit [m/s]")
-            .real("compaction.ratio", 0.02, positive(), "compaction ends below this unbalanced-force ratio [-]")
-            .real("compaction.maxTime", 2.0, positive(), "longest simulated compaction [s]")
-            .flag("relax.slopeWalls", true,
+            .real("compaction.pressure", defaults.compactionPressure, positive(), "plate pressure at the real density [Pa]")
+            .real("compaction.level", defaults.compactionLevel, positive(), "final plate level for displacement control [m]")
+            .real("compaction.speed", defaults.compactionSpeed, positive(), "plate speed limit [m/s]")
+            .real("compaction.ratio", defaults.compactionRatio, positive(), "compaction ends below this unbalanced-force ratio [-]")
+            .real("compaction.maxTime", defaults.compactionMaxTime, positive(), "longest simulated compaction [s]")
+            .flag("relax.slopeWalls", defaults.slopeWalls,
                   "hold the trimmed side slopes with walls; free slopes creep, as 1:1.75 is steeper than the "
                   "friction angle atan(0.5)")
-            .real("relax.damping", 0.7, halfOpen(0, 1), "local damping while relaxing [-]")
-            .real("relax.ratio", 0.01, positive(),
+            .real("relax.damping", defaults.relaxDamping, halfOpen(0, 1), "local damping while relaxing [-]")
+            .real("relax.ratio", defaults.relaxRatio, positive(),
                   "equilibrium: mean unbalanced force / mean contact force below this [-]")
-            .real("relax.maxTime", 2.0, positive(), "longest simulated relaxation; not reaching the ratio is an error [s]")
+            .real("relax.maxTime", defaults.relaxMaxTime, positive(), "longest simulated relaxation; not reaching the ratio is an error [s]")
             .real("report.profileBin", 0.0, nonNegative(), "bin width of the surface profile; 0: the mean particle size [m]");
         return s;
     }();
@@ -83,9 +85,8 @@ ballast::PackingSettings readSettings(const config::Dictionary& d, int threads, 
     return s;
 }
 
-void writeReport(tool::Context& ctx, const ballast::PackingResult& result, const ballast::BedMeasures& m,
+void writeReport(const std::filesystem::path& out, const ballast::PackingResult& result, const ballast::BedMeasures& m,
                  const std::vector<ballast::ProfilePoint>& profile) {
-    const auto out = ctx.caseDirectory().postProcessing("packBed");
     caseio::CsvTable summary({{"clusters", "-"}, {"spheres", "-"}, {"solid volume", "m^3"}, {"section porosity", "-"},
                               {"core porosity", "-"}, {"coordination", "-"}, {"sphere coordination", "-"},
                               {"mean particle size", "m"}, {"trimmed", "-"}, {"bonds broken while relaxing", "-"}});
@@ -145,7 +146,7 @@ void pack(tool::Context& ctx) {
     extras.numbers["sieveSize"] = sieveSizes;
     extras.rng = rng.state();
     caseio::writeState(stage.folder(), result.state, extras);
-    writeReport(ctx, result, measures, profile);
+    writeReport(stage.reports(), result, measures, profile);
     ctx.stageInfo().set("clusters", std::to_string(measures.clusters));
     ctx.stageInfo().set("spheres", std::to_string(measures.spheres));
     ctx.stageInfo().set("sectionPorosity", formatNumber(measures.sectionPorosity));

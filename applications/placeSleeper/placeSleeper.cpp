@@ -22,20 +22,21 @@ namespace {
 const config::Schema& sleeperSchema() {
     static const config::Schema schema = [] {
         using namespace config;
+        const ballast::SleeperProfile defaults{}; // type III, as the library declares it
         Schema s("constant/sleeper", "the sleeper: type III profile (defaults) or a closed mesh; density in constant/materials");
         s.choice("sleeper.shape", "profile", {"profile", "mesh"},
                  "profile: the keys below; mesh: the closed triangle mesh in sleeper.mesh")
             .text("sleeper.mesh", "", "OFF or STL file relative to the case, base at its lowest z, centred on x = y = 0 [-]")
             .text("sleeper.fasteners", "",
                   "mesh only: fastener points 'x y z; x y z; ...' in the mesh frame; empty: those of the profile keys [m]")
-            .real("profile.length", 2.6, positive(), "sleeper length [m]")
-            .real("profile.railSeatHeight", 0.23, positive(), "height at the rail seats [m]")
-            .real("profile.centreHeight", 0.185, positive(), "height at the centre [m]")
-            .real("profile.baseWidth", 0.32, positive(), "width at the base [m]")
-            .real("profile.topWidth", 0.2, positive(), "width at the top [m]")
-            .real("profile.railSeat", 0.75, positive(), "distance of each rail seat centre from the sleeper centre [m]")
-            .real("profile.centreLength", 0.6, positive(), "length of the centre part at the centre height [m]")
-            .real("profile.fastenerOffset", 0.12, positive(),
+            .real("profile.length", defaults.length, positive(), "sleeper length [m]")
+            .real("profile.railSeatHeight", defaults.railSeatHeight, positive(), "height at the rail seats [m]")
+            .real("profile.centreHeight", defaults.centreHeight, positive(), "height at the centre [m]")
+            .real("profile.baseWidth", defaults.baseWidth, positive(), "width at the base [m]")
+            .real("profile.topWidth", defaults.topWidth, positive(), "width at the top [m]")
+            .real("profile.railSeat", defaults.railSeat, positive(), "distance of each rail seat centre from the sleeper centre [m]")
+            .real("profile.centreLength", defaults.centreLength, positive(), "length of the centre part at the centre height [m]")
+            .real("profile.fastenerOffset", defaults.fastenerOffset, positive(),
                   "distance of the two fasteners of a rail seat from its centre, along the sleeper; the height "
                   "tapers from the inner fastener to the centre part [m]");
         return s;
@@ -46,22 +47,24 @@ const config::Schema& sleeperSchema() {
 const config::Schema& placeSleeperDict() {
     static const config::Schema schema = [] {
         using namespace config;
+        // every default is the library's own, so the two cannot drift apart
+        const ballast::SleeperPlacementSettings defaults{};
         Schema s("system/placeSleeperDict", "sleeper clump, crib and shoulder filling, relaxation");
-        s.real("sleeper.sphereRadius", 0.02, positive(), "radius of the spheres that make the sleeper clump [m]")
-            .real("sleeper.sphereSpacing", 1.0, closed(0.25, 1.0),
+        s.real("sleeper.sphereRadius", defaults.sphereRadius, positive(), "radius of the spheres that make the sleeper clump [m]")
+            .real("sleeper.sphereSpacing", defaults.sphereSpacing, closed(0.25, 1.0),
                   "lattice spacing of the sleeper spheres in diameters; 1 = tangent, less gives a smoother surface [-]")
             .choice("removal.rule", "centroid", {"centroid", "anySphere"},
                     "centroid: particles whose centroid lies in the sleeper solid go, and the sleeper starts on "
                     "what stays and seats itself; anySphere: every particle reaching into the solid goes and the "
                     "sleeper starts at its design level")
-            .real("removal.tolerance", 0.0, halfOpen(0, 1),
+            .real("removal.tolerance", defaults.removalTolerance, halfOpen(0, 1),
                   "anySphere: a ballast sphere may reach this fraction of its radius into the solid and stay [-]")
-            .real("fill.densityScale", 100, atLeast(1), "mass scaling of the filling particles while they settle [-]")
-            .real("fill.overfill", 1.3, closed(1, 5),
+            .real("fill.densityScale", defaults.densityScale, atLeast(1), "mass scaling of the filling particles while they settle [-]")
+            .real("fill.overfill", defaults.overfill, closed(1, 5),
                   "mass dropped over the mass the cribs and shoulders hold at the bed's solid fraction [-]")
-            .real("fill.damping", 0.7, halfOpen(0, 1), "local damping while filling [-]")
-            .real("fill.ratio", 0.05, positive(), "filling ends below this unbalanced-force ratio [-]")
-            .real("fill.maxTime", 1.0, positive(), "longest simulated filling after the highest particle could have landed (it goes on to the trimming after this even when the ratio was not reached) [s]")
+            .real("fill.damping", defaults.fillDamping, halfOpen(0, 1), "local damping while filling [-]")
+            .real("fill.ratio", defaults.fillRatio, positive(), "filling ends below this unbalanced-force ratio [-]")
+            .real("fill.maxTime", defaults.fillMaxTime, positive(), "longest simulated filling after the highest particle could have landed (it goes on to the trimming after this even when the ratio was not reached) [s]")
             .choice("relax.sleeper", "free", {"free", "held"},
                     "free: the sleeper seats itself under its weight in the final relaxation; held: it stays where it was built");
         apps::addRelaxationKeys(s);
@@ -131,8 +134,7 @@ ballast::SleeperPlacementSettings readSettings(const config::Dictionary& d, int 
     return s;
 }
 
-void writeReport(tool::Context& ctx, const ballast::SleeperPlacementResult& r, const ballast::BaseSupport& support) {
-    const auto out = ctx.caseDirectory().postProcessing("placeSleeper");
+void writeReport(const std::filesystem::path& out, const ballast::SleeperPlacementResult& r, const ballast::BaseSupport& support) {
     caseio::CsvTable summary({{"sleeper mass", "kg"}, {"sleeper volume", "m^3"}, {"sleeper spheres", "-"},
                               {"clusters removed", "-"}, {"mass removed", "kg"}, {"clusters added", "-"},
                               {"mass added", "kg"}, {"design level", "m"}, {"start level", "m"}, {"seating level", "m"},
@@ -182,7 +184,7 @@ void place(tool::Context& ctx) {
     extras.rng = rng.state();
     caseio::writeState(stage.folder(), result.state, extras);
     apps::writeSolids(stage.folder() / "sleeper.vtp", {&placed});
-    writeReport(ctx, result, support);
+    writeReport(stage.reports(), result, support);
     auto& info = ctx.stageInfo();
     info.set("sleeperMass", formatNumber(result.sleeperMass));
     info.set("sleeperSpheres", std::to_string(result.sleeperSpheres));

@@ -19,18 +19,20 @@ namespace {
 const config::Schema& pushLateralDict() {
     static const config::Schema schema = [] {
         using namespace config;
+        // every default is the library's own, so the two cannot drift apart
+        const ballast::LateralSettings defaults{};
         Schema s("system/pushLateralDict", "quasi-static lateral push of the sleeper along its length");
-        s.real("push.rate", 0.01, openRange(0, 10), "sleeper speed along its length (+x) [m/s]")
+        s.real("push.rate", defaults.rate, openRange(0, 10), "sleeper speed along its length (+x) [m/s]")
             // a push of more than a metre is no longer a resistance test; the bound keeps the step count finite
-            .real("push.displacement", 0.004, openRange(0, 1), "final displacement [m]")
+            .real("push.displacement", defaults.finalDisplacement, openRange(0, 1), "final displacement [m]")
             .choice("push.vertical", "free", {"free", "held"}, "vertical motion of the sleeper during the push")
-            .real("push.damping", 0.7, halfOpen(0, 1), "local damping (quasi-static) [-]")
-            .integer("push.samples", 200, closed(10, 1e6), "resistance samples over the push [-]")
+            .real("push.damping", defaults.damping, halfOpen(0, 1), "local damping (quasi-static) [-]")
+            .integer("push.samples", defaults.samples, closed(10, 1e6), "resistance samples over the push [-]")
             .choice("push.particles", "bonded", {"bonded", "rigid"},
                     "ballast particles as bonded clusters (bonds can break) or as rigid clumps (cheaper; no breakage)")
-            .real("run.timeStepSafety", 0.5, openRange(0, 1), "time step as a fraction of the critical one [-]")
-            .real("report.displacement", 0.002, openRange(0, 1), "displacement at which the resistance is reported [m]")
-            .real("report.window", 0.0004, positive(),
+            .real("run.timeStepSafety", defaults.timeStepSafety, openRange(0, 1), "time step as a fraction of the critical one [-]")
+            .real("report.displacement", defaults.reportAt, openRange(0, 1), "displacement at which the resistance is reported [m]")
+            .real("report.window", defaults.reportWindow, positive(),
                   "the reported resistance is the mean of the samples within this span around report.displacement [m]");
         return s;
     }();
@@ -96,7 +98,7 @@ void push(tool::Context& ctx) {
     caseio::writeState(stage.folder(), result.state, extras);
     const geometry::Solid now = sleeper.solid(result.state);
     apps::writeSolids(stage.folder() / "sleeper.vtp", {&now});
-    writeReport(ctx.caseDirectory().postProcessing("pushLateral"), result, settings);
+    writeReport(stage.reports(), result, settings);
     auto& info = ctx.stageInfo();
     info.set("resistanceAtReport", formatNumber(result.atReport.total));
     info.set("end", tool::timestamp());

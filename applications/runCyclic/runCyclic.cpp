@@ -23,21 +23,23 @@ namespace {
 const config::Schema& runCyclicDict() {
     static const config::Schema schema = [] {
         using namespace config;
+        // every default is the library's own, so the two cannot drift apart
+        const ballast::CyclicSettings defaults{};
         Schema s("system/runCyclicDict", "cyclic fastener load on the sleeper");
-        s.real("load.amplitude", 70e3, positive(), "F0 of F(t) = F0 (-1 - sin(2 pi f t - pi/2)): the load peaks at 2 F0 [N]")
+        s.real("load.amplitude", defaults.load.amplitude(), positive(), "F0 of F(t) = F0 (-1 - sin(2 pi f t - pi/2)): the load peaks at 2 F0 [N]")
             .choice("load.amplitudePer", "fastener", {"fastener", "sleeper"},
                     "F0 acts at each of the four fasteners (the reference study read literally) or on the whole "
                     "sleeper (a quarter at each fastener)")
-            .real("load.frequency", 20.0, openRange(0, 1e4), "loading frequency; also the cycle length with a table [Hz]")
-            .integer("load.cycles", 100, closed(1, 1e6), "number of load cycles [-]")
+            .real("load.frequency", defaults.frequency, openRange(0, 1e4), "loading frequency; also the cycle length with a table [Hz]")
+            .integer("load.cycles", defaults.cycles, closed(1, 1e6), "number of load cycles [-]")
             .choice("load.spectrum", "formula", {"formula", "table"},
                     "formula: F(t) above; table: force per fastener from constant/load.csv (time [s], force [N], "
                     "downward negative), held at its last value")
             .real("run.damping", 0.157, halfOpen(0, 1), "local damping (0.157: about 5 % of critical) [-]")
-            .real("run.timeStepSafety", 0.5, openRange(0, 1), "time step as a fraction of the critical one [-]")
-            .integer("output.samplesPerCycle", 50, closed(4, 1e5), "time-series rows per cycle [-]")
-            .integer("output.snapshotEvery", 10, closed(0, 1e6), "cycles between snapshots; 0: first and last only [-]")
-            .integer("output.checkpointEvery", 10, closed(0, 1e6), "cycles between checkpoints; 0: none [-]")
+            .real("run.timeStepSafety", defaults.timeStepSafety, openRange(0, 1), "time step as a fraction of the critical one [-]")
+            .integer("output.samplesPerCycle", defaults.samplesPerCycle, closed(4, 1e5), "time-series rows per cycle [-]")
+            .integer("output.snapshotEvery", defaults.snapshotEvery, closed(0, 1e6), "cycles between snapshots; 0: first and last only [-]")
+            .integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e6), "cycles between checkpoints; 0: none [-]")
             .text("monitor.points", "",
                   "points 'x y z; ...' whose nearest ballast particle is followed (velocity, acceleration) [m]");
         return s;
@@ -152,7 +154,7 @@ private:
         fs::remove_all(temp);
         caseio::writeState(temp, state, extras);
         fs::remove_all(target);
-        fs::rename(temp, target);
+        caseio::renameStep(temp, target);
     }
 
     fs::path folder_;
@@ -202,7 +204,7 @@ void runCyclicLoad(tool::Context& ctx) {
     record.store(extras.numbers);
     extras.numbers["cyclicSettings"] = {settings.frequency, static_cast<double>(settings.cycles)};
     caseio::writeState(stage.folder(), final, extras);
-    apps::writeCyclicReports(ctx.caseDirectory().postProcessing("runCyclic"), record, settings, final, wallPerCycle);
+    apps::writeCyclicReports(stage.reports(), record, settings, final, wallPerCycle);
     apps::linkSnapshots(work.folder() / "snapshots", stage.folder(), record);
     auto& info = ctx.stageInfo();
     const auto& lastCycle = record.cycles.back();

@@ -19,6 +19,8 @@ namespace {
 const config::Schema& voidSleeperDict() {
     static const config::Schema schema = [] {
         using namespace config;
+        // every default is the library's own, so the two cannot drift apart
+        const ballast::VoidSettings defaults{};
         Schema s("system/voidSleeperDict", "void regions under the sleeper (the support cases) and relaxation");
         s.choice("void.case", "normal", {"normal", "endsHanging", "middleHanging", "endsAndMiddleHanging", "custom"},
                  "support case of the reference study (Fig. 6), or custom: void.boxes and void.meshes")
@@ -33,7 +35,7 @@ const config::Schema& voidSleeperDict() {
             .text("void.meshes", "", "custom: closed OFF/STL meshes (files relative to the case, space separated), sleeper frame [-]")
             .choice("void.removal", "anySphere", {"anySphere", "centroid"},
                     "which particles go: those with any part of a sphere in a region, or those whose centroid is in it")
-            .integer("void.passes", 4, closed(1, 100),
+            .integer("void.passes", defaults.maxPasses, closed(1, 100),
                      "relaxations after which particles may still roll into a void and be removed; more is an error [-]")
             .choice("relax.sleeper", "held", {"held", "free"},
                     "held: the sleeper stays where it is while the bed settles around the voids; free: it may follow");
@@ -89,9 +91,8 @@ ballast::VoidSettings readSettings(const config::Dictionary& d, int threads, dou
     return s;
 }
 
-void writeReport(tool::Context& ctx, const std::vector<ballast::VoidRegion>& regions, const ballast::VoidResult& r,
+void writeReport(const std::filesystem::path& out, const std::vector<ballast::VoidRegion>& regions, const ballast::VoidResult& r,
                  const ballast::BaseSupport& support) {
-    const auto out = ctx.caseDirectory().postProcessing("voidSleeper");
     caseio::CsvTable removed({{"region", "-"}, {"x from", "m"}, {"x to", "m"}, {"z from", "m"}, {"z to", "m"},
                               {"clusters removed", "-"}, {"mass removed", "kg"}});
     Log& log = Log::instance();
@@ -153,7 +154,7 @@ void makeVoids(tool::Context& ctx) {
     for (const auto& region : regions) solids.push_back(&region.solid);
     if (!solids.empty()) apps::writeSolids(stage.folder() / "voids.vtp", solids);
     apps::writeSolids(stage.folder() / "sleeper.vtp", {&now});
-    writeReport(ctx, regions, result, support);
+    writeReport(stage.reports(), regions, result, support);
     auto& info = ctx.stageInfo();
     info.set("supportCase", caseName);
     info.set("voidRegions", std::to_string(regions.size()));

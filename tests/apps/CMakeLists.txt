@@ -12,16 +12,26 @@ bdem_set_warnings(checkSleeper)
 set_target_properties(checkSleeper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_test(NAME apps.sleeperInput COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sleeperInput.sh ${PROJECT_BINARY_DIR}/bin
-                                        ${PROJECT_BINARY_DIR}/tutorialRuns)
+                                        ${BDEM_TUTORIAL_WORK})
 set_tests_properties(apps.sleeperInput PROPERTIES LABELS apps TIMEOUT 300 FIXTURES_REQUIRED tutorialBed
                                                   RESOURCE_LOCK tutorialRuns)
 
 add_test(NAME apps.loadTests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loadTests.sh ${PROJECT_BINARY_DIR}/bin
-                                     ${PROJECT_BINARY_DIR}/tutorialRuns)
+                                     ${BDEM_TUTORIAL_WORK})
 set_tests_properties(apps.loadTests PROPERTIES LABELS apps TIMEOUT 900 FIXTURES_REQUIRED tutorialBed
                                                RESOURCE_LOCK tutorialRuns PROCESSORS 2)
 
 add_test(NAME apps.extremes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/extremes.sh ${PROJECT_BINARY_DIR}/bin
-                                    ${PROJECT_BINARY_DIR}/tutorialRuns)
+                                    ${BDEM_TUTORIAL_WORK})
 set_tests_properties(apps.extremes PROPERTIES LABELS apps TIMEOUT 600 FIXTURES_REQUIRED tutorialBed
                                               RESOURCE_LOCK tutorialRuns PROCESSORS 2)
+
+add_test(NAME apps.killBattery COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/killBattery.sh ${PROJECT_BINARY_DIR}/bin
+                                       ${BDEM_TUTORIAL_WORK})
+set_tests_properties(apps.killBattery PROPERTIES LABELS apps TIMEOUT 900 FIXTURES_REQUIRED tutorialBed
+                                                 RESOURCE_LOCK tutorialRuns PROCESSORS 2)
+
+add_test(NAME apps.damageCorpus COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/damageCorpus.sh ${PROJECT_BINARY_DIR}/bin
+                                        ${BDEM_TUTORIAL_WORK})
+set_tests_properties(apps.damageCorpus PROPERTIES LABELS apps TIMEOUT 900 FIXTURES_REQUIRED tutorialBed
+                                                  RESOURCE_LOCK tutorialRuns)

@@ -52,7 +52,7 @@ stableOrStopped() {
     case "$verdict" in ok*) ;; *) fail "$name: the energy ledger does not close: $verdict" ;; esac
   elif [ "$code" = 2 ]; then
     echo "$name: stopped by the guards: $(echo "$out" | grep -m1 -o "stopped at step.*" | cut -c1-160)"
-    echo "$out" | grep -q "stopped at step" || fail "$name: exit 2 without the guards' diagnostic"
+    grep -q "stopped at step" <<<"$out" || fail "$name: exit 2 without the guards' diagnostic"
     [ -d "stages/$stage" ] && fail "$name: a stopped run left stages/$stage"
   else
     fail "$name: exit $code (expected 0 or 2): $(echo "$out" | tail -5)"

@@ -17,7 +17,7 @@ for tool in generateGradation packBed placeSleeper voidSleeper runCyclic pushLat
   expect 0 "Usage: $tool" -- "$bin/$tool" -help
   expect 0 "$tool 0." -- "$bin/$tool" -version
   expect 0 "^seed = 1" -- "$bin/$tool" -printDict
-  if "$bin/$tool" -help | grep -q "constant/bedSection"; then
+  if "$bin/$tool" -help | grep "constant/bedSection" >/dev/null; then
     expect 0 "section.topWidth\|topWidth = 3.6" -- "$bin/$tool" -printDict constant/bedSection
   fi
   expect 1 "is not a dictionary" -- "$bin/$tool" -printDict system/nothing
@@ -55,11 +55,17 @@ expect 1 "nearest in its dictionaries: 'section.topWidth'" -- "$bin/packBed" -ca
 # a geometry key far out of range is refused by its range, before any arithmetic could overflow
 expect 1 "'section.topWidth' = 1e+*308 is not allowed; allowed range: (0, 100)" -- "$bin/packBed" -case "$case" -set section.topWidth=1e308
 printf 'sieve size [mm],passing [%%]\n22.4,50\n31.5,40\n63,100\n' > "$case/constant/bad.csv"
-expect 1 "cannot decrease" -- "${gg[@]}" -set curve.file=constant/bad.csv
+expect 1 "'curve.file' = 'constant/bad.csv': .*cannot decrease" -- "${gg[@]}" -set curve.file=constant/bad.csv
+expect 1 "'curve.file' = 'constant/none.csv': no such file" -- "${gg[@]}" -set curve.file=constant/none.csv
+# sizes that each pass their range but not together: said as such, naming the keys
+expect 1 "shoulder heap cannot fit: with section.slope = 99" -- "${gg[@]}" -set section.slope=99 -set section.shoulderHeap=0.03
 
 # presets: an unknown name lists the presets; a case's own preset with a typo names the preset, the
 # dictionary and the nearest key; a good one applies under the case's file and is recorded in the log
-expect 1 "preset 'tset'.*no such file.*quick" -- "${gg[@]}" -set run.preset=tset
+expect 1 "-set run.preset = 'tset'.*preset 'tset'.*no such file.*quick" -- "${gg[@]}" -set run.preset=tset
+printf '[run]\npreset = true\n' > "$case/system/controlDict"
+expect 1 "system/controlDict: 'run.preset' = 'true'" -- "${gg[@]}"
+rm "$case/system/controlDict"
 printf '[generateGradationDict]\nclusters.maxSphere = 9\n' > "$case/myPreset"
 expect 1 "preset './myPreset'.*\[generateGradationDict\]: unknown key 'clusters.maxSphere'; did you mean 'clusters.maxSpheres'" -- \
   "${gg[@]}" -set run.preset=./myPreset
@@ -74,26 +80,29 @@ expect 1 "input stage 'generateGradation' is missing" -- "$bin/packBed" -case "$
 # a good run, then a refused overwrite that leaves the stage as it was
 expect 0 "^End" -- "${gg[@]}"
 [ -f "$case/stages/generateGradation/stageInfo" ] || fail "no stage after a good run"
-before=$(cd "$case/stages/generateGradation" && cat * | md5sum)
+before=$(cd "$case/stages/generateGradation" && find . -type f | sort | xargs cat | md5sum)
 expect 3 "refused to overwrite" -- "${gg[@]}"
-after=$(cd "$case/stages/generateGradation" && cat * | md5sum)
+after=$(cd "$case/stages/generateGradation" && find . -type f | sort | xargs cat | md5sum)
 [ "$before" = "$after" ] || fail "a refused overwrite changed the stage"
 grep -q "^tool = generateGradation" "$case/stages/generateGradation/stageInfo" || fail "stageInfo lacks the tool"
 grep -q "^commandLine = " "$case/stages/generateGradation/stageInfo" || fail "stageInfo lacks the command line"
-head -1 "$case/postProcessing/generateGradation/gradation.csv" | grep -q "sieve size \[m\]" || fail "CSV header lacks units"
+head -1 "$case/postProcessing/generateGradation/gradation.csv" | grep "sieve size \[m\]" >/dev/null || fail "CSV header lacks units"
 
 # a run killed midway leaves no stage, and the next run is not disturbed by what it left
 "$bin/packBed" -case "$case" "${small[@]}" >/dev/null 2>&1 &
 pid=$!
 sleep 3
+# while it runs, the case is its own: a second writer is refused, naming the holder
+expect 1 "being written by packBed (pid $pid" -- "${gg[@]}" -overwrite
 kill -9 "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
 [ ! -e "$case/stages/packBed" ] || fail "a killed packBed left stages/packBed"
-expect 0 "^End" -- "${gg[@]}" -overwrite
-if ls -d "$case"/stages/.packBed.partial-* >/dev/null 2>&1; then
-  "$bin/packBed" -case "$case" "${small[@]}" -set rain.maxTime=0.001 -set compaction.control=none \
-     -set relax.maxTime=0.0001 >/dev/null 2>&1
-  ! ls -d "$case"/stages/.packBed.partial-"$pid" >/dev/null 2>&1 || fail "the killed run's partial folder was not cleared"
+# the next tool to start (any tool) clears what the killed run left, and says so
+if [ -d "$case/stages/.packBed.partial-$pid" ]; then
+  expect 0 "stage packBed: removed what an unfinished run left (.packBed.partial-$pid)" -- "${gg[@]}" -overwrite
+  [ ! -e "$case/stages/.packBed.partial-$pid" ] || fail "the killed run's partial folder was not cleared"
+else
+  fail "packBed killed after 3 s left no partial folder (killed before it began writing?)"
 fi
 
 [ "$failures" = 0 ] && echo "all tool behaviour checks passed"

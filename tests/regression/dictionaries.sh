@@ -19,7 +19,7 @@ for preset in "$src"/etc/presets/*; do
   awk '/^[[:space:]]*(#|$)/ { next } /^\[/ { gsub(/[][ ]/, ""); section = $0; next } { sub(/[[:space:]]*=.*/, ""); print section, $0 }' \
     "$preset" > /tmp/presetKeys.$$
   while read -r section key; do
-    if [ ! -f "$src/etc/dictionaries/$section" ] || ! declared "$src/etc/dictionaries/$section" | grep -qxF "$key"; then
+    if [ ! -f "$src/etc/dictionaries/$section" ] || ! declared "$src/etc/dictionaries/$section" | grep -xF "$key" >/dev/null; then
       echo "FAIL: $(basename "$preset"): [$section] $key is not a key of etc/dictionaries/$section"
       failures=$((failures + 1))
     fi

@@ -11,5 +11,7 @@ expect() {
   out=$("$@" 2>&1)
   local got=$?
   [ "$got" = "$code" ] || fail "'$*' exited $got, expected $code; output: $(echo "$out" | tail -5)"
-  echo "$out" | grep -q -- "$pattern" || fail "'$*' output lacks '$pattern': $(echo "$out" | tail -8)"
+  # a here-string, not a pipe: grep -q stops at the first match and under pipefail the writer's SIGPIPE
+  # would fail the check at random (it did in CI on a long -printDict)
+  grep -q -- "$pattern" <<<"$out" || fail "'$*' output lacks '$pattern': $(echo "$out" | tail -8)"
 }

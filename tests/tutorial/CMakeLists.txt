@@ -1,6 +1,5 @@
 # The support cases share one packed bed and placed sleeper: tutorial.normal makes them (a fixture) and
 # the hanging cases branch from it, in one work folder under the build tree.
-set(BDEM_TUTORIAL_WORK ${PROJECT_BINARY_DIR}/tutorialRuns)
 foreach(case normal endsHanging middleHanging endsAndMiddleHanging)
   add_test(NAME tutorial.${case}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/runTutorial.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/bin

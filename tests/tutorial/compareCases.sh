@@ -8,12 +8,22 @@ fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 cd "$work/tutorials" || exit 1
 ./compareCases "$work/results" || { echo "FAIL: compareCases exited $?"; exit 1; }
 [ "$(tail -n +2 "$work/results/summary.csv" | wc -l)" = 4 ] || fail "summary.csv does not have a row for each of the four cases"
-tail -n +2 "$work/results/summary.csv" | grep -qiE '(^|,)(-?nan|-?inf)(,|$)' && fail "summary.csv holds a non-finite value"
+tail -n +2 "$work/results/summary.csv" | grep -iE '(^|,)(-?nan|-?inf)(,|$)' >/dev/null && fail "summary.csv holds a non-finite value"
 [ -s "$work/results/report.md" ] || fail "report.md missing"
 if command -v gnuplot >/dev/null; then
   for png in fig8_meanContactForce fig9_settlement fig11a_brokenTotal fig11b_brokenTension fig11c_brokenShear fig12_lateralResistance; do
     [ -s "$work/results/$png.png" ] || fail "$png.png missing"
   done
 fi
+# results that are not the committed stage's (here: a commit file of another run) are left out, said so
+commit="$work/tutorials/endsHanging/postProcessing/runCyclic/commit"
+cp "$commit" "$work/commit.saved"
+sed -i 's/^stageInfoChecksum = .*/stageInfoChecksum = 0000000000000000/' "$commit"
+out=$(./compareCases "$work/resultsWithout" 2>&1) || fail "compareCases failed with one case's results not committed: $out"
+cp "$work/commit.saved" "$commit"
+grep -q "endsHanging: postProcessing/runCyclic or pushLateral is not the result of the committed stage" <<<"$out" ||
+  fail "compareCases did not say it left out the uncommitted results: $out"
+[ "$(tail -n +2 "$work/resultsWithout/summary.csv" | cut -d, -f1 | tr '\n' ' ')" = "normal middleHanging endsAndMiddleHanging " ] ||
+  fail "summary.csv with endsHanging's results not committed: $(cat "$work/resultsWithout/summary.csv")"
 [ "$failures" = 0 ] && echo "compareCases: all checks passed"
 exit "$failures"

@@ -30,7 +30,7 @@ for tool in "${expected[@]}"; do
   [ -f "stages/$tool/stageInfo" ] || fail "stages/$tool was not written"
   [ -f "log.$tool" ] || fail "log.$tool missing"
 done
-for log in log.*; do tail -1 "$log" | grep -qx End || fail "$log does not end with End"; done
+for log in log.*; do tail -1 "$log" | grep -x End >/dev/null || fail "$log does not end with End"; done
 for stage in stages/*/ stages/runCyclic/snapshots/*/; do
   [ -f "$stage/state.vtm" ] || continue # analyseBreakage writes a point layer, not a state
   "$bin/checkStage" "$stage" --min-spheres 1 > /dev/null || fail "stage $stage does not read back"
@@ -45,8 +45,8 @@ else
 fi
 [ -s stages/analyseBreakage/breaks.vtp ] || fail "stages/analyseBreakage/breaks.vtp missing"
 for csv in $(find postProcessing -name '*.csv'); do
-  head -1 "$csv" | grep -q '\[' || fail "$csv header has no units"
-  if tail -n +2 "$csv" | grep -qiE '(^|,)(-?nan|-?inf)(,|$)'; then
+  head -1 "$csv" | grep '\[' >/dev/null || fail "$csv header has no units"
+  if tail -n +2 "$csv" | grep -iE '(^|,)(-?nan|-?inf)(,|$)' >/dev/null; then
     # an empty profile bin or an unsampled core is written as nan on purpose; nothing else may be
     case "$csv" in */profile.csv|*/summary.csv|*/gradation.csv) ;; *) fail "$csv holds a non-finite value" ;; esac
   fi

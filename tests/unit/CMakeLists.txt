@@ -1,4 +1,4 @@
-bdem_add_gtest(unitBase LABEL unit SOURCES base/ErrorTest.cpp LIBS bdem::base)
+bdem_add_gtest(unitBase LABEL unit SOURCES base/ErrorTest.cpp base/ProgressTest.cpp LIBS bdem::base)
 bdem_add_gtest(unitCore LABEL unit
   SOURCES core/MaterialTest.cpp core/MassPropertiesTest.cpp core/NeighbourSearchTest.cpp
           core/ValidationTest.cpp core/ContactForcesTest.cpp

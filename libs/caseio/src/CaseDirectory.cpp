@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -26,6 +27,14 @@ fs::path hiddenSibling(const fs::path& path, const std::string& suffix) {
     return path.parent_path() / name;
 }
 
+void renameStep(const fs::path& from, const fs::path& to) {
+    static std::atomic<long> renames{0};
+    const long n = ++renames;
+    if (const char* trace = std::getenv("BDEM_RENAME_TRACE")) std::ofstream(trace, std::ios::app) << n << ' ' << to.string() << '\n';
+    if (const char* killAt = std::getenv("BDEM_KILL_AT_RENAME"); killAt && std::strtol(killAt, nullptr, 10) == n) ::raise(SIGKILL);
+    fs::rename(from, to);
+}
+
 void writeFileAtomically(const fs::path& path, const std::string& content) {
     if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
     const fs::path temp = hiddenSibling(path, ".tmp-");
@@ -35,7 +44,7 @@ void writeFileAtomically(const fs::path& path, const std::string& content) {
         out.flush();
         if (!out) throw Error("cannot write '" + temp.string() + "' (disk full or no permission?)");
     }
-    fs::rename(temp, path);
+    renameStep(temp, path);
 }
 
 void CsvTable::addRow(const std::vector<double>& values) {
@@ -105,13 +114,17 @@ CaseDirectory::CaseDirectory(fs::path root) : root_(std::move(root)) {
 bool CaseDirectory::hasStage(const std::string& name) const { return fs::is_regular_file(stage(name) / "stageInfo"); }
 
 void CaseDirectory::requireStage(const std::string& name, const std::string& reader) const {
+    if (fs::is_directory(stage(name)) && !hasStage(name))
+        throw InputError(reader + ": the input stage file '" + (stage(name) / "stageInfo").string() +
+                         "' is missing: the stage is damaged or was not written by a BallastDEM tool; run " + name +
+                         " again (or name another stage with -from)");
     if (!hasStage(name))
         throw InputError(reader + ": the input stage '" + name + "' is missing in '" + (root_ / "stages").string() +
                          "'; run the tool that makes it first (" + name + ") or name another with -from");
 }
 
 StageWriter::StageWriter(const CaseDirectory& c, const std::string& name, bool overwrite)
-    : final_(c.stage(name)) {
+    : final_(c.stage(name)), published_(c.postProcessing(name)) {
     if (fs::exists(final_) && !overwrite)
         throw OverwriteRefused("the stage '" + final_.string() +
                                "' exists; it is left as it is. Run with -overwrite to replace it");
@@ -230,18 +243,43 @@ std::vector<std::string> recoverInterruptedCommits(const CaseDirectory& c) {
     }
     for (const auto& [name, l] : byStage) {
         const fs::path stage = stages / name;
-        if (l.old.empty()) continue; // a partial alone is an unfinished write; StageWriter clears it
+        if (l.old.empty()) { // a partial alone is a write that never reached its commit
+            fs::remove_all(l.partial);
+            done.push_back("stage " + name + ": removed what an unfinished run left (" + l.partial.filename().string() + ")");
+            continue;
+        }
         if (fs::exists(stage)) {
             fs::remove_all(l.old);
             done.push_back("stage " + name + ": removed the old copy that a finished commit left (" + l.old.filename().string() + ")");
         } else if (!l.partial.empty() && completeStage(l.partial)) {
-            fs::rename(l.partial, stage);
+            renameStep(l.partial, stage);
             fs::remove_all(l.old);
             done.push_back("stage " + name + ": completed a commit that was interrupted between its renames");
         } else {
-            fs::rename(l.old, stage);
+            renameStep(l.old, stage);
             done.push_back("stage " + name + ": rolled back a commit that was interrupted before its new stage was whole");
         }
+    }
+    // postProcessing: the committed stage is the truth; what an interrupted publish left is dropped
+    const fs::path reports = c.root() / "postProcessing";
+    if (fs::is_directory(reports))
+        for (const auto& entry : fs::directory_iterator(reports)) {
+            const std::string file = entry.path().filename().string();
+            for (const std::string marker : {".old-", ".partial-"}) {
+                const auto at = file.rfind(marker);
+                if (file[0] == '.' && at != std::string::npos &&
+                    processGone(std::strtol(file.c_str() + at + marker.size(), nullptr, 10)))
+                    fs::remove_all(entry.path());
+            }
+        }
+    for (const auto& entry : fs::directory_iterator(stages)) {
+        const std::string name = entry.path().filename().string();
+        if (name[0] == '.' || !fs::is_directory(entry.path() / "postProcessing")) continue;
+        const std::string id = stageCommitId(entry.path());
+        if (id.empty() || publishedCommitId(c.postProcessing(name)) == id) continue;
+        publishReports(entry.path(), c.postProcessing(name));
+        done.push_back("postProcessing/" + name + ": copied again from the committed stage (its results were missing or "
+                       "belonged to another run)");
     }
     return done;
 }
@@ -296,10 +334,46 @@ void StageWriter::commit(const StageInfo& given) {
     // Swap in two renames; a crash between them leaves the old stage under .old, never a partial one.
     const fs::path old = hiddenSibling(final_, ".old-");
     const bool replacing = fs::exists(final_);
-    if (replacing) fs::rename(final_, old);
-    fs::rename(temp_, final_);
+    if (replacing) renameStep(final_, old);
+    renameStep(temp_, final_);
     if (replacing) fs::remove_all(old);
     committed_ = true;
+    publishReports(final_, published_);
+}
+
+std::string stageCommitId(const fs::path& stageFolder) {
+    if (!fs::is_regular_file(stageFolder / "stageInfo")) return {};
+    const StageInfo info = StageInfo::read(stageFolder / "stageInfo");
+    const std::string* id = info.get("stageInfoChecksum");
+    return id ? *id : std::string();
+}
+
+std::string publishedCommitId(const fs::path& reportsFolder) {
+    if (!fs::is_regular_file(reportsFolder / "commit")) return {};
+    const StageInfo info = StageInfo::read(reportsFolder / "commit");
+    const std::string* id = info.get("stageInfoChecksum");
+    return id ? *id : std::string();
+}
+
+void publishReports(const fs::path& stageFolder, const fs::path& target) {
+    const fs::path temp = hiddenSibling(target, ".partial-");
+    fs::remove_all(temp);
+    fs::create_directories(temp);
+    // copies, not links: a results file edited in place must not change the stage under its checksum
+    if (fs::is_directory(stageFolder / "postProcessing"))
+        fs::copy(stageFolder / "postProcessing", temp, fs::copy_options::recursive);
+    {
+        std::ofstream commit(temp / "commit");
+        commit << "# these results are the postProcessing folder of this commit of the stage\n"
+               << "stage = stages/" << stageFolder.filename().string() << "\n"
+               << "stageInfoChecksum = " << stageCommitId(stageFolder) << "\n";
+        if (!commit) throw Error("cannot write '" + (temp / "commit").string() + "'");
+    }
+    const fs::path old = hiddenSibling(target, ".old-");
+    const bool replacing = fs::exists(target);
+    if (replacing) renameStep(target, old);
+    renameStep(temp, target);
+    if (replacing) fs::remove_all(old);
 }
 
 } // namespace bdem::caseio

@@ -246,7 +246,7 @@ void writePolyData(const fs::path& file, vtkPolyData* data) {
     writer->SetCompressorTypeToZLib();
     writer->SetHeaderTypeToUInt64();
     if (writer->Write() != 1) throw Error("cannot write '" + temp.string() + "' (disk full or no permission?)");
-    fs::rename(temp, file);
+    renameStep(temp, file);
 }
 
 vtkSmartPointer<vtkPolyData> readPolyData(const fs::path& file) {

@@ -40,6 +40,10 @@ BedSectionSize validated(const BedSectionSize& s, const std::string& where) {
     requireNonNegative(s.cribHeight, where, "section.cribHeight");
     requirePositive(s.modelLength, where, "section.modelLength");
     const double heapOuter = 0.5 * s.topWidth - s.slope * s.shoulderHeap;
+    if (s.shoulderHeap > 0 && !(heapOuter > 0))
+        throw InputError(where + ": the shoulder heap cannot fit: with section.slope = " + formatNumber(s.slope) +
+                         " and section.shoulderHeap = " + formatNumber(s.shoulderHeap) + " its side slope reaches x = 0 (topWidth/2 - slope * "
+                         "shoulderHeap = " + formatNumber(heapOuter) + " m); make section.topWidth wider, or the slope or the heap smaller");
     if (s.shoulderHeap > 0 && !(s.shoulderStart > 0 && s.shoulderStart < heapOuter))
         throw InputError(where, "section.shoulderStart", formatNumber(s.shoulderStart),
                          "(0, " + formatNumber(heapOuter) +

@@ -138,7 +138,14 @@ std::optional<config::Preset> readPreset(const config::Dictionary& control, cons
     if (name == "none" || name.empty()) return std::nullopt;
     const std::filesystem::path path =
         name.find('/') == std::string::npos ? etcDirectory() / "presets" / name : caseDir / name;
-    return config::Preset::read(path, name, knownDictionaryFiles());
+    try {
+        return config::Preset::read(path, name, knownDictionaryFiles());
+    } catch (const InputError& e) {
+        // the message names where the user wrote the name, not only the file it led to
+        const std::string where = control.origin("run.preset") == "-set" ? "-set run.preset" : "system/controlDict: 'run.preset'";
+        throw InputError(where + " = '" + name + "' (a preset name from etc/presets, or a file path with '/' relative to the case): " +
+                         e.what());
+    }
 }
 
 std::string hostName() {

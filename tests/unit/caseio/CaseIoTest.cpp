@@ -233,3 +233,63 @@ TEST(StageWriter, ACommitKilledBeforeItsNewStageWasWholeIsRolledBack) {
     EXPECT_NE(done[0].find("rolled back"), std::string::npos) << done[0];
     EXPECT_NO_THROW(caseio::verifyStage(stage));
 }
+
+namespace {
+std::string firstLine(const fs::path& file) {
+    std::ifstream in(file);
+    std::string text;
+    std::getline(in, text);
+    return text;
+}
+
+void commitWithReport(const caseio::CaseDirectory& c, const std::string& name, const std::string& value) {
+    caseio::StageWriter stage(c, name, true);
+    caseio::writeFileAtomically(stage.folder() / "data.txt", value + "\n");
+    caseio::writeFileAtomically(stage.reports() / "summary.csv", value + "\n");
+    stage.commit(caseio::StageInfo{});
+}
+} // namespace
+
+// A run's tables belong to its commit: a run that ends without committing leaves the last commit's
+// results in postProcessing, and those carry the id of the stage they came from.
+TEST(StageWriter, ReportsReachPostProcessingOnlyThroughTheCommitAndNameIt) {
+    TempDir dir("bdemCaseIo");
+    const caseio::CaseDirectory c(dir.root);
+    commitWithReport(c, "runCyclic", "first");
+    const fs::path published = c.postProcessing("runCyclic");
+    EXPECT_EQ(firstLine(published / "summary.csv"), "first");
+    EXPECT_FALSE(caseio::stageCommitId(c.stage("runCyclic")).empty());
+    EXPECT_EQ(caseio::publishedCommitId(published), caseio::stageCommitId(c.stage("runCyclic")));
+    EXPECT_NO_THROW(caseio::verifyStage(c.stage("runCyclic"))) << "the reports are part of the stage's checksums";
+    {
+        caseio::StageWriter unfinished(c, "runCyclic", true);
+        caseio::writeFileAtomically(unfinished.reports() / "summary.csv", "unfinished\n");
+    } // destroyed without commit, as when the run fails
+    EXPECT_EQ(firstLine(published / "summary.csv"), "first");
+    commitWithReport(c, "runCyclic", "second");
+    EXPECT_EQ(firstLine(published / "summary.csv"), "second");
+    EXPECT_EQ(caseio::publishedCommitId(published), caseio::stageCommitId(c.stage("runCyclic")));
+}
+
+TEST(StageWriter, ReportsOfACommitKilledBeforeItsPublishAreCopiedAgainByTheNextTool) {
+    TempDir dir("bdemCaseIo");
+    const caseio::CaseDirectory c(dir.root);
+    commitWithReport(c, "pushLateral", "old");
+    const fs::path published = c.postProcessing("pushLateral");
+    const fs::path saved = dir.root / "savedReports";
+    fs::copy(published, saved, fs::copy_options::recursive);
+    commitWithReport(c, "pushLateral", "new");
+    // as if killed after the stage's renames: the old results are in place, and a half-made copy beside
+    fs::remove_all(published);
+    fs::rename(saved, published);
+    const std::string pid = std::to_string(deadPid());
+    fs::create_directories(dir.root / "postProcessing" / (".pushLateral.partial-" + pid));
+    ASSERT_NE(caseio::publishedCommitId(published), caseio::stageCommitId(c.stage("pushLateral")));
+    const auto done = caseio::recoverInterruptedCommits(c);
+    ASSERT_EQ(done.size(), 1u);
+    EXPECT_NE(done[0].find("postProcessing/pushLateral: copied again"), std::string::npos) << done[0];
+    EXPECT_EQ(firstLine(published / "summary.csv"), "new");
+    EXPECT_EQ(caseio::publishedCommitId(published), caseio::stageCommitId(c.stage("pushLateral")));
+    EXPECT_FALSE(fs::exists(dir.root / "postProcessing" / (".pushLateral.partial-" + pid)));
+    EXPECT_TRUE(caseio::recoverInterruptedCommits(c).empty()) << "a case in order needs nothing done";
+}

@@ -43,7 +43,7 @@ struct PackingSettings {
 
     CompactionControl compaction = CompactionControl::Force;
     double compactionPressure = 50e3; ///< force control: plate pressure [Pa] (at real density)
-    double compactionLevel = 0.0;     ///< displacement control: final plate level [m]
+    double compactionLevel = 0.35;    ///< displacement control: final plate level [m]
     double compactionSpeed = 0.1;     ///< plate speed limit [m/s]
     double compactionRatio = 0.02;
     double compactionMaxTime = 2.0;   ///< [s]

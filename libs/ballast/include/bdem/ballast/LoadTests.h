@@ -32,6 +32,7 @@ public:
     double operator()(double t) const;
     bool tabulated() const { return !times_.empty(); }
     double tableEnd() const { return times_.empty() ? 0.0 : times_.back(); }
+    double amplitude() const { return amplitude_; } ///< F0 of the formula [N]
 
 private:
     double amplitude_ = 0, frequency_ = 0;
@@ -43,8 +44,8 @@ private:
 FastenerLoad readLoadTable(const std::string& text, const std::string& where);
 
 struct CyclicSettings {
-    FastenerLoad load = FastenerLoad::sine(70e3, 20.0);
     double frequency = 20.0; ///< sets the cycle length (also with a table) [Hz]
+    FastenerLoad load = FastenerLoad::sine(70e3, frequency); ///< per fastener: 70 kN, the reference study's
     int cycles = 100;
     double damping = std::numeric_limits<double>::quiet_NaN(); ///< no default: runCyclic's run.damping is the one
     double timeStepSafety = 0.5;

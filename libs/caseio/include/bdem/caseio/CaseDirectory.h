@@ -14,6 +14,11 @@ namespace fs = std::filesystem;
 /// "<folder>/.<name><suffix><pid>": a hidden temporary beside `path` that no tool reads.
 fs::path hiddenSibling(const fs::path& path, const std::string& suffix);
 
+/// Every rename by which the case writers publish a file or a stage. It lets a test stop the process
+/// with SIGKILL just before the Nth rename (environment BDEM_KILL_AT_RENAME=N) and list them
+/// (BDEM_RENAME_TRACE=FILE appends "N target" lines), so the kill battery drives the product's own path.
+void renameStep(const fs::path& from, const fs::path& to);
+
 /// Write `content` to `path` through a temporary file in the same folder, then rename: readers see the
 /// old file or the new one, never a part.
 void writeFileAtomically(const fs::path& path, const std::string& content);
@@ -83,15 +88,29 @@ private:
 
 /// Completes or rolls back the stage commits that a kill interrupted (StageWriter::commit renames the
 /// old stage aside, then the new one in): a complete new stage whose old one was set aside is put in
-/// place, an old stage without a complete successor is put back, and what a finished commit left is
-/// removed. Only leftovers of processes that are gone are touched. Returns one line per action.
+/// place, an old stage without a complete successor is put back, and what a finished commit or an
+/// unfinished run left is removed. Only leftovers of processes that are gone are touched. Then every committed stage whose
+/// postProcessing copy is missing or belongs to another commit has it copied again. Returns one line per
+/// action.
 std::vector<std::string> recoverInterruptedCommits(const CaseDirectory& c);
+
+/// The commit id of a stage: its stageInfoChecksum (empty when it has none).
+std::string stageCommitId(const fs::path& stageFolder);
+
+/// postProcessing/<tool> is a copy of the committed stage's postProcessing folder plus a file `commit` that
+/// names the stage and its commit id; a reader compares that id with the stage's to know the results are
+/// the committed stage's and not what an interrupted run left. Replaced as a whole (two renames).
+void publishReports(const fs::path& stageFolder, const fs::path& target);
+
+/// The commit id recorded in postProcessing/<tool>/commit (empty when there is none).
+std::string publishedCommitId(const fs::path& reportsFolder);
 
 /// Checks a committed stage against the checksums its stageInfo recorded at commit (every file of the
 /// stage, and stageInfo's own lines); throws InputError naming the damaged, missing or added file.
 void verifyStage(const fs::path& stageFolder);
 
-/// Writes a stage into stages/.<name>.partial-<pid>, renamed to stages/<name> by commit(). If the writer
+/// Writes a stage into stages/.<name>.partial-<pid>, renamed to stages/<name> by commit(), which then
+/// publishes its reports as postProcessing/<name>. If the writer
 /// is destroyed without commit (an exception, a kill), the partial folder is removed (or, after a kill,
 /// left under its temporary name, which no tool reads). An existing stage is refused (OverwriteRefused)
 /// unless overwrite is set; it is replaced only at commit.
@@ -103,10 +122,13 @@ public:
     StageWriter& operator=(const StageWriter&) = delete;
 
     const fs::path& folder() const { return temp_; }
+    /// Where the tool writes its CSV tables and plots: inside the stage, so they commit with it (and are
+    /// covered by its checksums); commit() then publishes them as postProcessing/<name>.
+    fs::path reports() const { return temp_ / "postProcessing"; }
     void commit(const StageInfo& info);
 
 private:
-    fs::path final_, temp_;
+    fs::path final_, temp_, published_;
     bool committed_ = false;
 };
 

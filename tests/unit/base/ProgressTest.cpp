@@ -1,0 +1,31 @@
+// Progress lines: a part of a unit is shown as a part (0.6 of a cycle is not "1/2"), with an ETA.
+#include "TempDir.h"
+
+#include "bdem/base/Log.h"
+#include "bdem/base/Progress.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+using namespace bdem;
+
+TEST(Progress, APartOfAUnitIsShownAsAPartAndWholeUnitsAsWhole) {
+    bdem::test::TempDir dir("bdemProgress");
+    const std::string file = (dir.root / "log").string();
+    Log::instance().setQuiet(true);
+    Log::instance().openFile(file);
+    Progress progress("cycles", 2, 1e9);
+    progress.update(0.6, "t = 0.03 s", true);
+    progress.update(1.0, "t = 0.05 s", true);
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string log = text.str();
+    EXPECT_NE(log.find("cycles  0.60/2 (30%)"), std::string::npos) << log;
+    EXPECT_EQ(log.find("cycles  1/2 (30%)"), std::string::npos) << "0.6 cycles rounded up: " << log;
+    EXPECT_NE(log.find("cycles  1/2 (50%)"), std::string::npos) << log;
+    EXPECT_NE(log.find("ETA"), std::string::npos) << log;
+    EXPECT_NE(log.find("t = 0.03 s"), std::string::npos) << log;
+}
