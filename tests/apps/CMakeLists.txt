@@ -35,3 +35,8 @@ add_test(NAME apps.damageCorpus COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/damageCorpus
                                         ${BDEM_TUTORIAL_WORK})
 set_tests_properties(apps.damageCorpus PROPERTIES LABELS apps TIMEOUT 900 FIXTURES_REQUIRED tutorialBed
                                                   RESOURCE_LOCK tutorialRuns)
+
+add_test(NAME apps.sleeperPaths COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sleeperPaths.sh ${PROJECT_BINARY_DIR}/bin
+                                        ${BDEM_TUTORIAL_WORK})
+set_tests_properties(apps.sleeperPaths PROPERTIES LABELS apps TIMEOUT 900 FIXTURES_REQUIRED tutorialBed
+                                                  RESOURCE_LOCK tutorialRuns PROCESSORS 2)
