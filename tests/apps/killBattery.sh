@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# A SIGKILL at each rename of each tool's run (the files of the stage, its commit, the publishing of its
-# postProcessing folder, runCyclic's checkpoints), on a copy of the normal tutorial after its -test run
+# A SIGKILL at each rename of each tool's commit (the stage's two renames and the two that publish its
+# postProcessing folder), at runCyclic's checkpoints and snapshots, and at every rename of the tools that
+# do not simulate (their file writes too), on a copy of the normal tutorial after its -test run
 # (the tutorialBed fixture). Every tool runs with -overwrite over its existing stage, the path that has
 # the most renames. The kill points come from the product's own rename function (BDEM_RENAME_TRACE lists
 # them, BDEM_KILL_AT_RENAME=N kills before the Nth). After each kill:
@@ -55,17 +56,14 @@ for tool in "${tools[@]}"; do
   newContent=$(content "stages/$tool")
   renames=$(wc -l < "$work/trace")
   [ "$renames" -gt 2 ] || fail "$tool: only $renames renames traced"
-  # Kill points: every rename of the quick tools. For the tools that simulate, one of each kind: the
-  # first rename to each kind of place outside a temporary folder (a checkpoint, a snapshot, the commit's
-  # renames, the publish's), and the last file written into each kind of temporary folder (the ones before
-  # it leave the same kind of half-written folder). Kinds compare the paths with their numbers taken out.
+  # Kill points: every rename of the quick tools. For the tools that simulate, the first rename into
+  # each kind of place outside a temporary folder: a checkpoint, a snapshot, `latest`, the commit's two
+  # renames and the publish's two (kinds compare the paths with their numbers taken out). The renames
+  # inside a temporary folder leave a folder that is never read, as the quick tools' kills show.
   case "$tool" in
     generateGradation|voidSleeper|analyseBreakage) points=$(seq 1 "$renames") ;;
-    *) points=$(awk '{ kind = $2; gsub(/[0-9]+/, "N", kind); folder = kind; sub(/\/[^\/]*$/, "", folder)
-                       inside = (kind ~ /\.(partial|tmp)-?N?\//)
-                       if (open != "" && folder != open) { if (!(open in seen)) print last; seen[open] = 1; open = "" }
-                       if (inside) { open = folder; last = $1 } else if (!(kind in seen)) { seen[kind] = 1; print $1 } }
-                     END { if (open != "" && !(open in seen)) print last }' "$work/trace" | sort -n) ;;
+    *) points=$(awk '{ kind = $2; gsub(/[0-9]+/, "N", kind)
+                       if (kind !~ /\.(partial|tmp)-?N?\// && !(kind in seen)) { seen[kind] = 1; print $1 } }' "$work/trace") ;;
   esac
   count=0
   for k in $points; do
