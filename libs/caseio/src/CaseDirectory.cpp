@@ -326,34 +326,41 @@ void verifyStage(const fs::path& folder) {
         throw InputError("stage file '" + (folder / expected.begin()->first).string() + "' is missing");
 }
 
+namespace {
+/// The stageInfoChecksum line of a key-value file (stageInfo, or the `commit` of published results).
+std::string recordedCommitId(const fs::path& file) {
+    if (!fs::is_regular_file(file)) return {};
+    const StageInfo info = StageInfo::read(file);
+    const std::string* id = info.get("stageInfoChecksum");
+    return id ? *id : std::string();
+}
+
+/// Puts `fresh` at `target` in two renames (the old one aside, the new one in), then drops the old one;
+/// a kill between them leaves both under names recoverInterruptedCommits knows.
+void swapIn(const fs::path& fresh, const fs::path& target) {
+    const fs::path old = hiddenSibling(target, ".old-");
+    const bool replacing = fs::exists(target);
+    if (replacing) renameStep(target, old);
+    renameStep(fresh, target);
+    if (replacing) fs::remove_all(old);
+}
+} // namespace
+
 void StageWriter::commit(const StageInfo& given) {
     StageInfo info = given;
     for (const std::string& name : stageFiles(temp_)) info.set("checksum " + name, fileDigest(temp_ / name));
     const std::string body = info.text();
     writeFileAtomically(temp_ / "stageInfo", body + kSelfChecksum + hex64(checksum64(body)) + "\n");
-    // Swap in two renames; a crash between them leaves the old stage under .old, never a partial one.
-    const fs::path old = hiddenSibling(final_, ".old-");
-    const bool replacing = fs::exists(final_);
-    if (replacing) renameStep(final_, old);
-    renameStep(temp_, final_);
-    if (replacing) fs::remove_all(old);
+    // a crash between the two renames leaves the old stage under .old, never a partial one in its place
+    swapIn(temp_, final_);
     committed_ = true;
     publishReports(final_, published_);
 }
 
-std::string stageCommitId(const fs::path& stageFolder) {
-    if (!fs::is_regular_file(stageFolder / "stageInfo")) return {};
-    const StageInfo info = StageInfo::read(stageFolder / "stageInfo");
-    const std::string* id = info.get("stageInfoChecksum");
-    return id ? *id : std::string();
-}
 
-std::string publishedCommitId(const fs::path& reportsFolder) {
-    if (!fs::is_regular_file(reportsFolder / "commit")) return {};
-    const StageInfo info = StageInfo::read(reportsFolder / "commit");
-    const std::string* id = info.get("stageInfoChecksum");
-    return id ? *id : std::string();
-}
+std::string stageCommitId(const fs::path& stageFolder) { return recordedCommitId(stageFolder / "stageInfo"); }
+
+std::string publishedCommitId(const fs::path& reportsFolder) { return recordedCommitId(reportsFolder / "commit"); }
 
 void publishReports(const fs::path& stageFolder, const fs::path& target) {
     const fs::path temp = hiddenSibling(target, ".partial-");
@@ -369,11 +376,7 @@ void publishReports(const fs::path& stageFolder, const fs::path& target) {
                << "stageInfoChecksum = " << stageCommitId(stageFolder) << "\n";
         if (!commit) throw Error("cannot write '" + (temp / "commit").string() + "'");
     }
-    const fs::path old = hiddenSibling(target, ".old-");
-    const bool replacing = fs::exists(target);
-    if (replacing) renameStep(target, old);
-    renameStep(temp, target);
-    if (replacing) fs::remove_all(old);
+    swapIn(temp, target);
 }
 
 } // namespace bdem::caseio
