@@ -15,6 +15,7 @@ target_include_directories(bdem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(bdem_core PUBLIC bdem::base Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
 bdem_set_warnings(bdem_core)
+bdem_precompile(bdem_core)
 # sqrt without errno lets the compiler inline it; results are unchanged (IEEE sqrt).
 target_compile_options(bdem_core PRIVATE -fno-math-errno)
 # The step loop is the hot path: let the compiler use the host's vector units only when asked, so that

@@ -196,7 +196,7 @@ Placement placementOf(core::Table table) {
 
 constexpr const char* kStateFiles[] = {"spheres.vtp", "clumps.vtp", "bonds.vtp", "breaks.vtp", "contacts.vtp", "walls.vtp"};
 /// Version of the state files' layout; readers refuse others by name.
-constexpr std::int64_t kFormatVersion = 2;
+constexpr std::int64_t kFormatVersion = 3;
 constexpr const char* kManifest = "state.sums";
 
 vtkFieldData* dataAt(vtkPolyData* data, Where where) {
@@ -498,7 +498,8 @@ void verifyManifest(const fs::path& folder) {
     }
     if (digest["formatVersion"] != std::to_string(kFormatVersion))
         throw InputError("state '" + folder.string() + "' is in state format " + digest["formatVersion"] +
-                         "; this version reads format " + std::to_string(kFormatVersion));
+                         "; this version reads format " + std::to_string(kFormatVersion) +
+                         ". Run the tool that made it again");
     for (const char* file : kStateFiles) {
         const fs::path path = folder / file;
         if (!fs::is_regular_file(path)) throw InputError("state file '" + path.string() + "' is missing");

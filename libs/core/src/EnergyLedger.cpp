@@ -52,7 +52,7 @@ EnergyLedger Simulation::energy() const {
             for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
                 const std::size_t j = static_cast<std::size_t>(st_.pairJ[p]);
                 const ContactLaw& law = pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount + st_.material[j]];
-                const double overlap = st_.radius[i] + st_.radius[j] - (x[j] - x[i]).norm();
+                const double overlap = st_.radius[i] + st_.radius[j] - pairSeparation(p, x[i], x[j]).norm();
                 const double strain =
                     contact::normalSpringEnergy(law.kn, overlap) + contact::shearSpringEnergy(st_.pairShear[p], law.ks);
                 if (st_.pairBond[p] >= 0) {
@@ -67,7 +67,7 @@ EnergyLedger Simulation::energy() const {
                     wallLaw_[static_cast<std::size_t>(st_.wallContactWall[k]) * materialCount + st_.material[i]];
                 // the wall stood lastMove back at the force evaluation: shift the sphere forward instead
                 const Vec3 back = shadow ? wall.lastMove : Vec3::Zero();
-                const double overlap = st_.radius[i] - detail::wallContactGeometry(wall, st_.wallContactFacet[k], x[i] + back).distance;
+                const double overlap = st_.radius[i] - detail::wallContactGeometry(wall, st_.wallContactFacet[k], wallSidePosition(i, x[i] + back)).distance;
                 if (overlap > 0)
                     e.contactStrain += contact::normalSpringEnergy(law.kn, overlap) +
                                        contact::shearSpringEnergy(st_.wallContactShear[k], law.ks);

@@ -39,10 +39,11 @@ void Simulation::checkGuardsAfterStep() {
     }
     if (bodiesInvalid_) {
         std::vector<int> culprits;
+        const auto [domainMin, domainMax] = guardBox();
         for (std::size_t s = 0; s < st_.radius.size(); ++s) {
             const bool bad = !(st_.position[s].allFinite() && st_.velocity[s].allFinite()) ||
-                             (st_.position[s].array() < st_.settings.domainMin.array()).any() ||
-                             (st_.position[s].array() > st_.settings.domainMax.array()).any();
+                             (st_.position[s].array() < domainMin.array()).any() ||
+                             (st_.position[s].array() > domainMax.array()).any();
             if (bad) culprits.push_back(static_cast<int>(s));
         }
         const bool nonFinite = std::any_of(culprits.begin(), culprits.end(), [&](int s) {
@@ -55,6 +56,15 @@ void Simulation::checkGuardsAfterStep() {
                                                            "or too soft wall, or an unstable run."),
             culprits);
     }
+}
+
+std::pair<Vec3, Vec3> Simulation::guardBox() const {
+    Vec3 lo = st_.settings.domainMin, hi = st_.settings.domainMax;
+    if (st_.settings.periodic()) {
+        lo[st_.settings.periodicAxis] = -INFINITY;
+        hi[st_.settings.periodicAxis] = INFINITY;
+    }
+    return {lo, hi};
 }
 
 void Simulation::checkEnergyGuard() {

@@ -2,11 +2,13 @@
 // with sorted columns, so contact history carries across rebuilds by merging two sorted rows, and each
 // sphere's row is built by one thread: the result does not depend on the thread count.
 #include "Geometry.h"
+#include "bdem/base/Error.h"
 #include "bdem/core/Simulation.h"
 
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -36,6 +38,16 @@ void Simulation::buildNeighbours() {
     const int threads = st_.settings.threads;
 
     // ---- cell grid -------------------------------------------------------------------------------------
+    // Along a periodic axis the grid spans one period and its cells wrap; a sphere is binned by its
+    // wrapped coordinate. Elsewhere it spans the spheres' bounding box.
+    const Settings& settings = st_.settings;
+    const int axis = settings.periodicAxis;
+    const double period = settings.periodicLength;
+    auto wrapped = [&](const Vec3& x) {
+        Vec3 w = x;
+        if (axis >= 0) w[axis] -= period * std::floor((x[axis] - settings.periodicOrigin) / period);
+        return w;
+    };
     double rMax = 0;
     Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
     for (std::size_t s = 0; s < n; ++s) {
@@ -43,12 +55,29 @@ void Simulation::buildNeighbours() {
         lo = lo.cwiseMin(st_.position[s]);
         hi = hi.cwiseMax(st_.position[s]);
     }
+    if (axis >= 0) {
+        const double reach = 2.0 * rMax + st_.skin;
+        if (n > 0 && !(period >= 2.0 * reach))
+            throw InputError("engine settings", "periodicLength", formatNumber(period),
+                             "[" + formatNumber(2.0 * reach) + ", inf): at least twice the neighbour reach 2 r_max + skin, "
+                             "so that a sphere meets one image of another at most");
+        lo[axis] = settings.periodicOrigin;
+        hi[axis] = settings.periodicOrigin + period;
+    }
     double cell = 2.0 * rMax + st_.skin;
     if (n == 0) cell = 1.0;
     Eigen::Vector3i dims = Eigen::Vector3i::Ones();
+    Vec3 cellSize = Vec3::Constant(cell);
     for (;;) {
-        for (int k = 0; k < 3; ++k)
-            dims[k] = n ? std::max(1, static_cast<int>(std::floor((hi[k] - lo[k]) / cell)) + 1) : 1;
+        for (int k = 0; k < 3; ++k) {
+            if (k == axis) {
+                dims[k] = std::max(1, static_cast<int>(std::floor(period / cell)));
+                cellSize[k] = period / dims[k];
+            } else {
+                dims[k] = n ? std::max(1, static_cast<int>(std::floor((hi[k] - lo[k]) / cell)) + 1) : 1;
+                cellSize[k] = cell;
+            }
+        }
         // A sparse scene (a few spheres far apart) must not allocate a huge empty grid.
         if (static_cast<double>(dims.x()) * dims.y() * dims.z() <= 8.0 * static_cast<double>(n) + 64.0) break;
         cell *= 1.5;
@@ -56,8 +85,9 @@ void Simulation::buildNeighbours() {
     const std::size_t cells = static_cast<std::size_t>(dims.x()) * dims.y() * dims.z();
     std::vector<std::int32_t> cellOf(n), cellStart(cells + 1, 0), cellItems(n);
     auto cellCoord = [&](const Vec3& x) {
+        const Vec3 w = wrapped(x);
         Eigen::Vector3i c;
-        for (int k = 0; k < 3; ++k) c[k] = std::clamp(static_cast<int>((x[k] - lo[k]) / cell), 0, dims[k] - 1);
+        for (int k = 0; k < 3; ++k) c[k] = std::clamp(static_cast<int>((w[k] - lo[k]) / cellSize[k]), 0, dims[k] - 1);
         return c;
     };
     for (std::size_t s = 0; s < n; ++s) {
@@ -70,6 +100,28 @@ void Simulation::buildNeighbours() {
         std::vector<std::int32_t> fill(cellStart.begin(), cellStart.end() - 1);
         for (std::size_t s = 0; s < n; ++s) cellItems[fill[cellOf[s]]++] = static_cast<std::int32_t>(s);
     }
+    // The cells next to cell c along axis k: a periodic axis wraps, and with fewer than three cells
+    // each neighbour is visited once.
+    auto neighbourCells = [&](int k, int c, std::array<int, 3>& out) {
+        int count = 0;
+        for (int d = -1; d <= 1; ++d) {
+            int x = c + d;
+            if (k == axis) {
+                x = (x + dims[k]) % dims[k];
+                if (std::find(out.begin(), out.begin() + count, x) != out.begin() + count) continue;
+            } else if (x < 0 || x >= dims[k]) {
+                continue;
+            }
+            out[count++] = x;
+        }
+        return count;
+    };
+    // centre-to-centre vector from i to j through the nearest image
+    auto separation = [&](const Vec3& xi, const Vec3& xj) {
+        Vec3 d = xj - xi;
+        if (axis >= 0) d[axis] -= period * std::nearbyint(d[axis] / period);
+        return d;
+    };
 
     // ---- candidate rows, merged with the old rows to carry history --------------------------------------
     std::vector<std::vector<std::int32_t>> threadJ(threads);
@@ -93,26 +145,20 @@ void Simulation::buildNeighbours() {
             const double ri = st_.radius[i];
             const int ci = st_.clump[i];
             const Eigen::Vector3i c = cellCoord(xi);
-            for (int dz = -1; dz <= 1; ++dz) {
-                const int z = c.z() + dz;
-                if (z < 0 || z >= dims.z()) continue;
-                for (int dy = -1; dy <= 1; ++dy) {
-                    const int y = c.y() + dy;
-                    if (y < 0 || y >= dims.y()) continue;
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        const int x = c.x() + dx;
-                        if (x < 0 || x >= dims.x()) continue;
-                        const std::size_t id = (static_cast<std::size_t>(z) * dims.y() + y) * dims.x() + x;
+            std::array<int, 3> xs{}, ys{}, zs{};
+            const int nx = neighbourCells(0, c.x(), xs), ny = neighbourCells(1, c.y(), ys), nz = neighbourCells(2, c.z(), zs);
+            for (int a = 0; a < nz; ++a)
+                for (int b = 0; b < ny; ++b)
+                    for (int e = 0; e < nx; ++e) {
+                        const std::size_t id = (static_cast<std::size_t>(zs[a]) * dims.y() + ys[b]) * dims.x() + xs[e];
                         for (int k = cellStart[id]; k < cellStart[id + 1]; ++k) {
                             const std::int32_t j = cellItems[k];
                             if (j <= static_cast<std::int32_t>(i)) continue;
                             if (ci >= 0 && st_.clump[j] == ci) continue;
                             const double cut = ri + st_.radius[j] + st_.skin;
-                            if ((st_.position[j] - xi).squaredNorm() < cut * cut) row.push_back(j);
+                            if (separation(xi, st_.position[j]).squaredNorm() < cut * cut) row.push_back(j);
                         }
                     }
-                }
-            }
             // An intact bond keeps its pair in the list however far it has stretched.
             // (not inside one clump: a bond there is dormant until the clump is turned back into spheres)
             for (std::int32_t j : bondPartners_[i])
@@ -184,10 +230,29 @@ void Simulation::buildNeighbours() {
         for (std::size_t p = 0; p < pairs; ++p) revPair_[fill[st_.pairJ[p]]++] = static_cast<std::int32_t>(p);
     }
 
+    computePeriodicShifts(st_.position);
     buildWallCandidates();
     balanceWork();
     st_.positionAtBuild = st_.position;
     for (Wall& wall : st_.walls) wall.displacementSinceBuild = Vec3::Zero();
+}
+
+void Simulation::computePeriodicShifts(const std::vector<Vec3>& atBuild) {
+    pairShift_.clear();
+    sphereShift_.clear();
+    const Settings& settings = st_.settings;
+    if (!settings.periodic()) return;
+    const int axis = settings.periodicAxis;
+    const double period = settings.periodicLength;
+    // fixed from one rebuild to the next: no body moves half a period in that time
+    const std::size_t n = st_.radius.size();
+    sphereShift_.resize(n);
+    for (std::size_t s = 0; s < n; ++s)
+        sphereShift_[s] = period * std::floor((atBuild[s][axis] - settings.periodicOrigin) / period);
+    pairShift_.resize(st_.pairJ.size());
+    for (std::size_t i = 0; i < n; ++i)
+        for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p)
+            pairShift_[p] = period * std::nearbyint((atBuild[st_.pairJ[p]][axis] - atBuild[i][axis]) / period);
 }
 
 void Simulation::balanceWork() {
@@ -236,19 +301,20 @@ void Simulation::buildWallCandidates() {
     for (std::size_t s = 0; s < n; ++s) {
         const double reach = st_.radius[s] + st_.skin;
         const std::size_t rowBegin = found.size();
+        const Vec3 x = wallSidePosition(s, st_.position[s]);
         for (std::size_t w = 0; w < st_.walls.size(); ++w) {
             const Wall& wall = st_.walls[w];
             if (wall.kind == WallKind::Plane) {
-                if ((st_.position[s] - wall.point).dot(wall.normal) < reach)
+                if ((x - wall.point).dot(wall.normal) < reach)
                     found.push_back(WallCandidate{static_cast<std::int32_t>(w), -1, Vec3::Zero()});
                 continue;
             }
             const auto& [lo, hi] = meshBounds[w];
-            if ((st_.position[s].array() < lo.array() - reach).any() || (st_.position[s].array() > hi.array() + reach).any())
+            if ((x.array() < lo.array() - reach).any() || (x.array() > hi.array() + reach).any())
                 continue;
             for (std::size_t f = 0; f < wall.facets.size(); ++f) {
-                const Vec3 q = detail::closestPointOnTriangle(st_.position[s], wall.facets[f]);
-                if ((q - st_.position[s]).squaredNorm() < reach * reach)
+                const Vec3 q = detail::closestPointOnTriangle(x, wall.facets[f]);
+                if ((q - x).squaredNorm() < reach * reach)
                     found.push_back(WallCandidate{static_cast<std::int32_t>(w), static_cast<std::int32_t>(f), Vec3::Zero()});
             }
         }

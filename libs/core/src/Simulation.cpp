@@ -32,6 +32,14 @@ void Simulation::setSettings(const Settings& s) {
     requirePositive(s.maxOverlapRatio, where, "maxOverlapRatio");
     requirePositive(s.maxEnergyResidualRatio, where, "maxEnergyResidualRatio");
     requireInRange(s.guardInterval, 1, 1e9, true, true, where, "guardInterval");
+    requireInRange(s.periodicAxis, -1, 2, true, true, where, "periodicAxis");
+    if (s.periodic()) {
+        requireInRange(s.periodicOrigin, -1e12, 1e12, true, true, where, "periodicOrigin");
+        requirePositive(s.periodicLength, where, "periodicLength");
+    }
+    if (s.periodicAxis != st_.settings.periodicAxis || s.periodicOrigin != st_.settings.periodicOrigin ||
+        s.periodicLength != st_.settings.periodicLength)
+        ready_ = false;
     if (s.neighbourSkin != st_.settings.neighbourSkin || s.stiffnessConvention != st_.settings.stiffnessConvention)
         ready_ = false;
     const bool gravityChanged = s.gravity != st_.settings.gravity;
@@ -129,7 +137,12 @@ int Simulation::addBond(int i, int j, const BondStrength& strength) {
         throw InputError("bond: spheres " + std::to_string(i) + " and " + std::to_string(j) +
                          " are members of one clump, which is already rigid");
     if (i > j) std::swap(i, j);
-    const double gap = (st_.position[j] - st_.position[i]).norm() - st_.radius[i] - st_.radius[j];
+    Vec3 d = st_.position[j] - st_.position[i];
+    if (st_.settings.periodic()) {
+        const int axis = st_.settings.periodicAxis;
+        d[axis] -= st_.settings.periodicLength * std::nearbyint(d[axis] / st_.settings.periodicLength);
+    }
+    const double gap = d.norm() - st_.radius[i] - st_.radius[j];
     if (std::abs(gap) > 1e-6 * std::min(st_.radius[i], st_.radius[j]))
         throw InputError("bond: spheres " + std::to_string(i) + " and " + std::to_string(j) +
                          " are not touching (gap " + formatNumber(gap) + " m); bonds join tangent spheres");
@@ -325,9 +338,31 @@ void Simulation::rebuildLaws() {
     lawsDirty_ = false;
 }
 
+std::int64_t Simulation::periodicImage(const Vec3& x) const {
+    const Settings& s = st_.settings;
+    if (!s.periodic()) return 0;
+    return static_cast<std::int64_t>(std::floor((x[s.periodicAxis] - s.periodicOrigin) / s.periodicLength));
+}
+
+Vec3 Simulation::wrappedPosition(const Vec3& x) const {
+    Vec3 w = x;
+    if (st_.settings.periodic())
+        w[st_.settings.periodicAxis] -= st_.settings.periodicLength * static_cast<double>(periodicImage(x));
+    return w;
+}
+
 void Simulation::ensureReady() {
     if (lawsDirty_) rebuildLaws();
     if (ready_) return;
+    if (st_.settings.periodic()) {
+        // a plane across the periodic axis would cut the scene that repeats along it
+        const int axis = st_.settings.periodicAxis;
+        for (const Wall& wall : st_.walls)
+            if (wall.kind == WallKind::Plane && std::abs(wall.normal[axis]) > 1e-12)
+                throw InputError("wall '" + wall.name + "': a plane wall with a normal along the periodic axis " +
+                                 std::string(1, "xyz"[axis]) +
+                                 " cuts the repeating scene; drop it or the periodic axis");
+    }
     if (st_.skin <= 0 || st_.settings.neighbourSkin > 0) {
         double meanRadius = 0;
         for (double r : st_.radius) meanRadius += r;

@@ -337,6 +337,7 @@ void Simulation::loadState(const State& s) {
         std::vector<std::int32_t> fill(revStart_.begin(), revStart_.end() - 1);
         for (std::size_t p = 0; p < pairs; ++p) revPair_[fill[st_.pairJ[p]]++] = static_cast<std::int32_t>(p);
     }
+    computePeriodicShifts(st_.positionAtBuild);
     balanceWork();
     ready_ = true;
     if (s.rebaselineEnergy) rebaselineEnergy();

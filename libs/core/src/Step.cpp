@@ -62,6 +62,10 @@ void Simulation::computePairForces() {
     const int threads = st_.settings.threads;
     alarms_.assign(static_cast<std::size_t>(threads), OverlapAlarm{});
     std::vector<std::vector<BondBreak>> threadBreaks(kBonds ? threads : 0);
+    // periodic axis: a pair's image shift (null without one, and the branch on it is free)
+    const double* pairShift = pairShift_.empty() ? nullptr : pairShift_.data();
+    // a unit vector, not an index: indexing d by a runtime axis would keep it out of registers
+    const Vec3 periodicUnit = st_.settings.periodic() ? Vec3(Vec3::Unit(st_.settings.periodicAxis)) : Vec3(Vec3::Zero());
 
 #pragma omp parallel num_threads(threads)
     {
@@ -77,7 +81,8 @@ void Simulation::computePairForces() {
             EnergyTally tally;
             for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
                 const std::int32_t j = st_.pairJ[p];
-                const Vec3 d = st_.position[j] - xi;
+                Vec3 d = st_.position[j] - xi;
+                if (pairShift) d -= pairShift[p] * periodicUnit;
                 const double dist2 = d.squaredNorm();
                 const double rj = st_.radius[j];
                 const double reach = ri + rj;
@@ -169,12 +174,13 @@ void Simulation::computePairForces() {
                 st_.pairTorqueJ[p] = aj * moment;
             }
             // walls: the wall is body j with infinite mass
+            const Vec3 xiWall = wallSidePosition(i, xi);
             for (int k = st_.wallStart[i]; k < st_.wallStart[i + 1]; ++k) {
                 const std::int32_t contactWall = st_.wallContactWall[k];
                 Vec3& contactShear = st_.wallContactShear[k];
                 Vec3& contactForce = st_.wallContactForce[k];
                 const Wall& wall = st_.walls[contactWall];
-                const detail::WallGeometry geometry = detail::wallContactGeometry(wall, st_.wallContactFacet[k], xi);
+                const detail::WallGeometry geometry = detail::wallContactGeometry(wall, st_.wallContactFacet[k], xiWall);
                 const Vec3 nrm = geometry.normal;
                 const double dist = geometry.distance;
                 const double overlap = ri - dist;
@@ -223,7 +229,8 @@ void Simulation::gatherAndIntegrate(bool keepPrevious) {
     const Vec3 g = st_.settings.gravity;
     const double halfSkin2 = 0.25 * st_.skin * st_.skin;
     const bool energyOn = st_.settings.trackEnergy;
-    const Vec3 domainMin = st_.settings.domainMin, domainMax = st_.settings.domainMax;
+    const std::pair<Vec3, Vec3> box = guardBox();
+    const Vec3 domainMin = box.first, domainMax = box.second;
     const bool bounded = (domainMin.array() > -INFINITY).any() || (domainMax.array() < INFINITY).any();
     bool rebuild = false, broken = false;
 

@@ -117,14 +117,17 @@ void Simulation::bodyEigenBounds(std::vector<double>& sphereSum, std::vector<dou
     for (std::size_t i = 0; i < n; ++i) {
         for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
             const std::size_t j = static_cast<std::size_t>(st_.pairJ[p]);
-            const Vec3 d = st_.position[j] - st_.position[i];
+            const Vec3 d = pairSeparation(p, st_.position[i], st_.position[j]);
             const double dist = d.norm();
             const Vec3 nrm = dist > 0 ? Vec3(d / dist) : Vec3::UnitZ();
             const double overlap = std::max(0.0, st_.radius[i] + st_.radius[j] - dist);
             const double ai = st_.radius[i] - 0.5 * overlap, aj = st_.radius[j] - 0.5 * overlap;
             const Vec3 point = st_.position[i] + ai * nrm;
+            // j sees the contact point through its image: whole periods away across a periodic boundary
+            Vec3 pointOfJ = point;
+            if (!pairShift_.empty()) pointOfJ[st_.settings.periodicAxis] += pairShift_[p];
             const ContactLaw& law = pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount + st_.material[j]];
-            const double value = lambda(law, side(i, point, nrm, ai), side(j, point, -nrm, aj));
+            const double value = lambda(law, side(i, point, nrm, ai), side(j, pointOfJ, -nrm, aj));
             addTo(i, value);
             addTo(j, value);
         }
@@ -133,7 +136,7 @@ void Simulation::bodyEigenBounds(std::vector<double>& sphereSum, std::vector<dou
                 wallLaw_[static_cast<std::size_t>(st_.wallContactWall[k]) * materialCount + st_.material[i]];
             const Wall& wall = st_.walls[st_.wallContactWall[k]];
             // the direction from the sphere's centre to the wall: a facet's closest point, not an assumed axis
-            const Vec3 nrm = detail::wallContactGeometry(wall, st_.wallContactFacet[k], st_.position[i]).normal;
+            const Vec3 nrm = detail::wallContactGeometry(wall, st_.wallContactFacet[k], wallSidePosition(i, st_.position[i])).normal;
             const Vec3 point = st_.position[i] + st_.radius[i] * nrm;
             addTo(i, lambda(law, side(i, point, nrm, st_.radius[i]), Side{}));
         }

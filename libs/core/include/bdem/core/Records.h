@@ -75,6 +75,13 @@ struct Settings {
     Vec3 domainMax = Vec3::Constant(std::numeric_limits<double>::infinity());
     /// Steps between the guard checks that need a full pass (energy balance).
     int guardInterval = 1000;
+    /// A periodic axis (0 x, 1 y, 2 z; -1 none): the scene repeats every periodicLength along it, from
+    /// periodicOrigin. Pairs across the boundary interact with the minimum image; positions stay
+    /// unwrapped (continuous), and a body's image is floor((x - origin) / length) (see doc/engine.md).
+    int periodicAxis = -1;
+    double periodicOrigin = 0.0; ///< [m]
+    double periodicLength = 0.0; ///< [m], > 2 (2 r_max + skin) when periodicAxis >= 0
+    bool periodic() const { return periodicAxis >= 0; }
 };
 
 } // namespace bdem::core

@@ -182,6 +182,15 @@ public:
     /// The skin in use [m].
     double skin() const { return st_.skin; }
 
+    // ---- periodic axis (Settings::periodicAxis) ----------------------------------------------------------
+    // Positions stay unwrapped: a body that crosses the boundary keeps moving continuously, so
+    // displacements and settlements are plain differences and a run is bit-identical to its unwrapped
+    // twin as long as no pair interacts across the boundary. These give the wrapped view.
+    /// Which period x lies in: floor((x - origin) / length) along the axis; 0 without a periodic axis.
+    std::int64_t periodicImage(const Vec3& x) const;
+    /// x moved by whole periods into [origin, origin + length) along the axis; x itself without one.
+    Vec3 wrappedPosition(const Vec3& x) const;
+
     // ---- persistence ---------------------------------------------------------------------------------
     /// Everything needed to continue this run exactly (see State.h).
     State saveState() const;
@@ -205,6 +214,20 @@ private:
     void rebuildLaws();
     void buildNeighbours();
     void buildWallCandidates();
+    /// The periodic shifts of the pairs and spheres from the positions at the last rebuild.
+    void computePeriodicShifts(const std::vector<Vec3>& atBuild);
+    /// Where sphere s at x stands for its wall contacts: moved along a periodic axis by the whole
+    /// periods it was outside the base period at the last rebuild (walls are built in that period).
+    Vec3 wallSidePosition(std::size_t s, Vec3 x) const {
+        if (!sphereShift_.empty()) x[st_.settings.periodicAxis] -= sphereShift_[s];
+        return x;
+    }
+    /// Centre-to-centre vector from i to its pair p's sphere j at xj, through the pair's image.
+    Vec3 pairSeparation(int p, const Vec3& xi, const Vec3& xj) const {
+        Vec3 d = xj - xi;
+        if (!pairShift_.empty()) d[st_.settings.periodicAxis] -= pairShift_[p];
+        return d;
+    }
     bool needsRebuild() const;
     template <bool kBonds, bool kDashpot, bool kEnergy>
     void computePairForces();
@@ -216,6 +239,8 @@ private:
     void integrateClumps(bool keepPrevious);
     void updateWalls();
     void checkGuardsAfterStep();
+    /// The guard box of the settings, open along a periodic axis.
+    std::pair<Vec3, Vec3> guardBox() const;
     void checkEnergyGuard();
     [[noreturn]] void failWithDiagnostic(const std::string& cause, const std::vector<int>& spheres) const;
     void placeClumpMembers(int c);
@@ -240,6 +265,10 @@ private:
     std::vector<std::vector<std::int32_t>> bondPartners_; ///< per sphere: bonded partners j > i
     std::vector<std::int32_t> revStart_, revPair_; ///< per sphere j: pairs (i, j) with i < j
     std::vector<std::size_t> forceSplit_, gatherSplit_; ///< work-balanced row blocks per thread
+    /// Periodic axis only (empty otherwise): per pair, the whole periods between j's image and i's
+    /// (subtracted from xj - xi); per sphere, the periods its position was outside the base one at the
+    /// last rebuild [m]. Both are fixed between rebuilds and derived again on loading.
+    std::vector<double> pairShift_, sphereShift_;
 
     // The energy ledger is evaluated at the last force evaluation (step n): positions x_n and, for kinetic
     // energy, v_{n-1/2} . v_{n+1/2}, which the central-difference scheme conserves exactly for a linear

@@ -174,6 +174,10 @@ void forEachColumn(State& s, Visit&& visit) {
     visit(Value<Vec3>{{"settingDomainMin", T::Run, "m", C::Any}, g.domainMin});
     visit(Value<Vec3>{{"settingDomainMax", T::Run, "m", C::Any}, g.domainMax});
     visit(Value<int>{{"settingGuardInterval", T::Run, "-", C::AtMost, {}, {}, 1000000000}, g.guardInterval});
+    // -1 (none) is checked by the engine's settings
+    visit(Value<int>{{"settingPeriodicAxis", T::Run, "-", C::Any}, g.periodicAxis});
+    visit(Value<double>{{"settingPeriodicOrigin", T::Run, "m"}, g.periodicOrigin});
+    visit(Value<double>{{"settingPeriodicLength", T::Run, "m", C::NonNegative}, g.periodicLength});
 
     // materials
     using M = Material;
