@@ -4,3 +4,7 @@ bdem_set_warnings(benchWorkload)
 get_filename_component(BDEM_SHARED_DIR ${CMAKE_SOURCE_DIR}/../shared ABSOLUTE)
 target_compile_definitions(benchWorkload PRIVATE
   BDEM_DEFAULT_BENCH_INPUT="${BDEM_SHARED_DIR}/bench/peers/data/settled_20k.txt")
+
+add_executable(benchStepLimit benchStepLimit.cpp)
+target_link_libraries(benchStepLimit PRIVATE bdem::core bdem::caseio)
+bdem_set_warnings(benchStepLimit)

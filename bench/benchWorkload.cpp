@@ -147,6 +147,25 @@ int main(int argc, char** argv) {
         }
         std::printf("throughput %.6g\n", static_cast<double>(sim.sphereCount()) * static_cast<double>(opt.steps) / seconds);
         std::printf("checksum %016llx\n", static_cast<unsigned long long>(hash));
+        // what the spectral step limit (Settings::stepLimit) would cost at each rebuild: a cold estimate,
+        // then a warm one from its vector, in units of one step of the loop above
+        const double stepSeconds = seconds / static_cast<double>(std::max<long>(1, opt.steps));
+        for (const char* start : {"cold", "warm"}) {
+            bdem::Stopwatch estimateClock;
+            const bdem::core::SpectralStep spectral = sim.spectralTimeStep(200, 1e-4);
+            const double estimateSeconds = estimateClock.seconds();
+            std::printf("spectral step (%s start) %.4g s = %.2f times the bound, %d iterations, %.3f s = %.1f steps\n", start,
+                        spectral.criticalStep, spectral.criticalStep / sim.criticalTimeStep(), spectral.iterations,
+                        estimateSeconds, estimateSeconds / stepSeconds);
+        }
+        bdem::core::Settings spectralLimit = sim.settings();
+        spectralLimit.stepLimit = bdem::core::StepLimit::Spectral;
+        sim.setSettings(spectralLimit);
+        bdem::Stopwatch limitClock;
+        const double limit = sim.limitingTimeStep();
+        const double limitSeconds = limitClock.seconds();
+        std::printf("spectral limit with its margins %.4g s = %.2f times the bound, %.3f s = %.1f steps per rebuild\n", limit,
+                    limit / sim.criticalTimeStep(), limitSeconds, limitSeconds / stepSeconds);
     } catch (const bdem::Error& e) {
         std::cerr << "benchWorkload: " << e.what() << '\n';
         return 1;

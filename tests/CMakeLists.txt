@@ -9,7 +9,11 @@ function(bdem_add_gtest name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   bdem_set_warnings(${name})
   bdem_precompile(${name} GTEST)
-  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
+  # These run two at a time (ctest -j2), some on 2 or 4 threads: OpenMP threads that spin while they
+  # wait take the cores from the other test, and the pair then runs 10 to 40 times slower (measured:
+  # the unit and physics tests in 224 s instead of 28 s). Passive waiting gives the cores back.
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} ENVIRONMENT OMP_WAIT_POLICY=PASSIVE
+                       DISCOVERY_TIMEOUT 60)
   add_dependencies(bdem_gtests ${name})
 endfunction()
 # Where tutorial.normal runs the tutorials (the tutorialBed fixture that the apps tests copy). The

@@ -5,6 +5,7 @@ add_library(bdem_core
   src/Neighbours.cpp
   src/Step.cpp
   src/TimeStep.cpp
+  src/Spectrum.cpp
   src/EnergyLedger.cpp
   src/Equilibrium.cpp
   src/Guards.cpp

@@ -4,7 +4,9 @@ bdem_set_warnings(checkStage)
 set_target_properties(checkStage PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_test(NAME apps.toolBehaviour COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/toolBehaviour.sh ${PROJECT_BINARY_DIR}/bin)
-set_tests_properties(apps.toolBehaviour PROPERTIES LABELS apps TIMEOUT 300)
+# The tests without PROCESSORS 2 share the cores with another test: their tools wait passively (see
+# tests/CMakeLists.txt); those that hold both cores keep OpenMP's default, which is 25 % faster alone.
+set_tests_properties(apps.toolBehaviour PROPERTIES LABELS apps TIMEOUT 300 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 
 add_executable(checkSleeper ${PROJECT_SOURCE_DIR}/tests/support/checkSleeper.cpp)
 target_link_libraries(checkSleeper PRIVATE bdem::caseio bdem::ballast)
@@ -14,7 +16,7 @@ set_target_properties(checkSleeper PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT
 add_test(NAME apps.sleeperInput COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sleeperInput.sh ${PROJECT_BINARY_DIR}/bin
                                         ${BDEM_TUTORIAL_WORK})
 set_tests_properties(apps.sleeperInput PROPERTIES LABELS apps TIMEOUT 300 FIXTURES_REQUIRED tutorialBed
-                                                  RESOURCE_LOCK tutorialRuns)
+                                                  RESOURCE_LOCK tutorialRuns ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 
 add_test(NAME apps.loadTests COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/loadTests.sh ${PROJECT_BINARY_DIR}/bin
                                      ${BDEM_TUTORIAL_WORK})
@@ -34,7 +36,7 @@ set_tests_properties(apps.killBattery PROPERTIES LABELS apps TIMEOUT 900 FIXTURE
 add_test(NAME apps.damageCorpus COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/damageCorpus.sh ${PROJECT_BINARY_DIR}/bin
                                         ${BDEM_TUTORIAL_WORK})
 set_tests_properties(apps.damageCorpus PROPERTIES LABELS apps TIMEOUT 900 FIXTURES_REQUIRED tutorialBed
-                                                  RESOURCE_LOCK tutorialRuns)
+                                                  RESOURCE_LOCK tutorialRuns ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
 
 add_test(NAME apps.sleeperPaths COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sleeperPaths.sh ${PROJECT_BINARY_DIR}/bin
                                         ${BDEM_TUTORIAL_WORK})

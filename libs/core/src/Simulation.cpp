@@ -33,6 +33,8 @@ void Simulation::setSettings(const Settings& s) {
     requirePositive(s.maxEnergyResidualRatio, where, "maxEnergyResidualRatio");
     requireInRange(s.guardInterval, 1, 1e9, true, true, where, "guardInterval");
     requireInRange(s.periodicAxis, -1, 2, true, true, where, "periodicAxis");
+    requireInRange(static_cast<int>(s.stepLimit), 0, 1, true, true, where, "stepLimit");
+    const bool limitChanged = s.stepLimit != st_.settings.stepLimit;
     if (s.periodic()) {
         requireInRange(s.periodicOrigin, -1e12, 1e12, true, true, where, "periodicOrigin");
         requirePositive(s.periodicLength, where, "periodicLength");
@@ -49,6 +51,7 @@ void Simulation::setSettings(const Settings& s) {
     lawsDirty_ = true;
     if (gravityChanged && st_.energyStarted && ready_) rebaselineEnergy();
     if (threadsChanged && ready_) balanceWork();
+    if (limitChanged && ready_ && st_.timeStepSafety > 0) refreshTimeStep();
 }
 
 int Simulation::addMaterial(const Material& material) {
@@ -407,8 +410,8 @@ void Simulation::ensureReady() {
 void Simulation::setTimeStep(double dt, bool allowAboveCritical) {
     requirePositive(dt, "engine", "timeStep");
     ensureReady();
-    const double critical = criticalTimeStep();
-    if (dt > critical && !allowAboveCritical)
+    const double critical = allowAboveCritical ? INFINITY : limitingTimeStep();
+    if (dt > critical)
         throw InputError("engine", "timeStep", formatNumber(dt),
                          "(0, " + formatNumber(critical) +
                              "]: the critical step of the current contacts and bonds; lower the step or the "
@@ -437,7 +440,7 @@ double Simulation::singleContactTimeStep() const {
 }
 
 void Simulation::refreshTimeStep() {
-    const double critical = criticalTimeStep();
+    const double critical = limitingTimeStep();
     if (st_.timeStepSafety > 0) {
         st_.timeStep = st_.timeStepSafety * (std::isfinite(critical) ? critical : singleContactTimeStep());
     } else if (st_.timeStep > critical) {

@@ -68,7 +68,27 @@ void Simulation::removeInertiaScaling() {
     if (st_.timeStepSafety > 0) refreshTimeStep();
 }
 
-void Simulation::bodyEigenBounds(std::vector<double>& sphereSum, std::vector<double>& clumpSum) const {
+double Simulation::limitingTimeStep() {
+    if (st_.settings.stepLimit == StepLimit::Bound) return criticalTimeStep();
+    // The contacts of now by power iteration: its Rayleigh quotient rises to the largest eigenvalue from
+    // below, and 1 % covers what it has left (0.4 % on the bonded bed of tests/physics/SpectralStepTest).
+    // Contacts that close before the next estimate (the next rebuild) raise the largest eigenvalue, one
+    // contact by at most its own (Weyl's inequality): the margin is the largest such eigenvalue of a
+    // candidate that does not touch yet, on the assumption that a body gains at most one contact between
+    // two rebuilds; the safety factor (0.5: omega dt <= 1, a factor 4 in the eigenvalue) covers more.
+    // The bound over every candidate holds too, and where few contacts touch it is the smaller.
+    constexpr double kIterationMargin = 0.01;
+    const SpectralStep spectral = spectralTimeStep(200, 1e-4);
+    std::vector<double> sphereSum, clumpSum;
+    bodyEigenBounds(sphereSum, clumpSum, BoundPart::LargestOpen);
+    const double spectralLimit = spectral.largestEigenvalue * (1.0 + kIterationMargin) + largestFreeBound(sphereSum, clumpSum);
+    bodyEigenBounds(sphereSum, clumpSum, BoundPart::AllSummed);
+    const double largest = std::min(spectralLimit, largestFreeBound(sphereSum, clumpSum));
+    return largest > 0 ? 2.0 / std::sqrt(largest) : INFINITY;
+}
+
+void Simulation::bodyEigenBounds(std::vector<double>& sphereSum, std::vector<double>& clumpSum, BoundPart part) const {
+    const bool openOnly = part == BoundPart::LargestOpen;
     // Bound on the largest eigenvalue of M^-1/2 K M^-1/2: for each contact c, lambda_c bounds the
     // contact's own block; by Cauchy-Schwarz the system's largest eigenvalue is at most the largest
     // over bodies of the sum of lambda_c over that body's contacts. For spheres the normal and the two
@@ -111,14 +131,15 @@ void Simulation::bodyEigenBounds(std::vector<double>& sphereSum, std::vector<dou
         return std::max(normal, shear);
     };
     auto addTo = [&](std::size_t s, double value) {
-        if (st_.clump[s] >= 0) clumpSum[st_.clump[s]] += value;
-        else sphereSum[s] += value;
+        double& sum = st_.clump[s] >= 0 ? clumpSum[st_.clump[s]] : sphereSum[s];
+        sum = openOnly ? std::max(sum, value) : sum + value;
     };
     for (std::size_t i = 0; i < n; ++i) {
         for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
             const std::size_t j = static_cast<std::size_t>(st_.pairJ[p]);
             const Vec3 d = pairSeparation(p, st_.position[i], st_.position[j]);
             const double dist = d.norm();
+            if (openOnly && (st_.pairBond[p] >= 0 || dist < st_.radius[i] + st_.radius[j])) continue;
             const Vec3 nrm = dist > 0 ? Vec3(d / dist) : Vec3::UnitZ();
             const double overlap = std::max(0.0, st_.radius[i] + st_.radius[j] - dist);
             const double ai = st_.radius[i] - 0.5 * overlap, aj = st_.radius[j] - 0.5 * overlap;
@@ -136,7 +157,10 @@ void Simulation::bodyEigenBounds(std::vector<double>& sphereSum, std::vector<dou
                 wallLaw_[static_cast<std::size_t>(st_.wallContactWall[k]) * materialCount + st_.material[i]];
             const Wall& wall = st_.walls[st_.wallContactWall[k]];
             // the direction from the sphere's centre to the wall: a facet's closest point, not an assumed axis
-            const Vec3 nrm = detail::wallContactGeometry(wall, st_.wallContactFacet[k], wallSidePosition(i, st_.position[i])).normal;
+            const detail::WallGeometry geometry =
+                detail::wallContactGeometry(wall, st_.wallContactFacet[k], wallSidePosition(i, st_.position[i]));
+            if (openOnly && geometry.distance < st_.radius[i]) continue;
+            const Vec3 nrm = geometry.normal;
             const Vec3 point = st_.position[i] + st_.radius[i] * nrm;
             addTo(i, lambda(law, side(i, point, nrm, st_.radius[i]), Side{}));
         }

@@ -27,8 +27,9 @@ struct StateExtras {
     std::vector<std::uint64_t> rng;
 };
 
-/// The layout version of the state files this build writes and reads (also in every stageInfo). 2: the
-/// declared tables, inline base64 arrays, state.sums; 1: appended raw data, before the declaration.
+/// The layout version of the state files this build writes and reads (also in every stageInfo). 3: the
+/// periodic axis and the step limit in the run table; 2: the declared tables, inline base64 arrays,
+/// state.sums; 1: appended raw data, before the declaration.
 int stateFormatVersion();
 
 void writeState(const std::filesystem::path& folder, const core::State& state, const StateExtras& extras = {});

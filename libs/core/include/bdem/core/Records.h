@@ -58,6 +58,17 @@ struct Wall {
     Vec3 lastMove = Vec3::Zero(); ///< translation in the last step
 };
 
+/// What the automatic time step (and the check of a fixed one) takes as the stability limit.
+enum class StepLimit : std::uint8_t {
+    /// A bound on the largest eigenfrequency summed over every neighbour candidate, touching or not:
+    /// rigorous until the next rebuild, and 1.5 to 2 times below the real limit in a dense bed.
+    Bound = 0,
+    /// The largest eigenfrequency of the contacts that touch and the intact bonds, by power iteration
+    /// at every rebuild, with margins for a contact that closes before the next rebuild and for the
+    /// iteration's approach from below; never below the bound. See doc/engine.md, "Time step".
+    Spectral = 1
+};
+
 /// Settings of a run; all validated by Simulation::setSettings.
 struct Settings {
     Vec3 gravity = Vec3(0, 0, -9.81);   ///< [m/s^2]
@@ -82,6 +93,7 @@ struct Settings {
     double periodicOrigin = 0.0; ///< [m]
     double periodicLength = 0.0; ///< [m], > 2 (2 r_max + skin) when periodicAxis >= 0
     bool periodic() const { return periodicAxis >= 0; }
+    StepLimit stepLimit = StepLimit::Bound;
 };
 
 } // namespace bdem::core

@@ -50,6 +50,15 @@ struct ContactStatistics {
     double maxForce = 0;
 };
 
+/// The largest eigenfrequency of the current contacts by power iteration (Simulation::spectralTimeStep).
+struct SpectralStep {
+    double criticalStep = std::numeric_limits<double>::infinity(); ///< 2 / sqrt(largestEigenvalue) [s]
+    double largestEigenvalue = 0;  ///< of M^-1 K over the touching contacts and intact bonds [1/s^2]
+    int iterations = 0;
+    double relativeChange = 1.0;   ///< of the estimate in the last iteration
+    std::size_t contacts = 0;      ///< springs in K (touching pairs, intact bonds, touching walls)
+};
+
 class Simulation {
 public:
     Simulation() = default;
@@ -100,6 +109,16 @@ public:
     /// Critical step of the central-difference scheme for the current contacts and bonds, from a bound
     /// on the largest eigenfrequency (translation and rotation). Infinity when nothing touches.
     double criticalTimeStep();
+    /// The step at which the central difference scheme goes unstable for the contacts that touch now
+    /// and the intact bonds: 2 / sqrt(largest eigenvalue of M^-1 K), by power iteration (a Rayleigh
+    /// quotient, which rises to the largest eigenvalue from below), warm-started from the last call's
+    /// vector. Unlike criticalTimeStep it is not a bound: contacts that close later are not in it, and
+    /// the iteration stops at `tolerance` (relative change per iteration). Serial and in a fixed order,
+    /// so the same for any thread count. Dashpots are not in it (they lower the limit slightly).
+    SpectralStep spectralTimeStep(int maxIterations = 60, double tolerance = 1e-4);
+    /// The limit the automatic step is a fraction of, and that a fixed step is checked against:
+    /// criticalTimeStep() or the spectral one with its margins, as Settings::stepLimit says.
+    double limitingTimeStep();
 
     void setWallVelocity(int wall, const Vec3& velocity);
     void setWallServo(int wall, const Vec3& axis, double targetForce, double gain, double maxSpeed);
@@ -206,7 +225,11 @@ private:
 
     void ensureReady();
     /// Per body, the sum over its contacts and bonds of the bound on each one's largest eigenvalue.
-    void bodyEigenBounds(std::vector<double>& sphereSum, std::vector<double>& clumpSum) const;
+    /// Which contacts bodyEigenBounds takes, and how: every candidate summed (the bound), or of the
+    /// candidates that neither touch nor are bonded only the largest per body (the spectral step's margin).
+    enum class BoundPart { AllSummed, LargestOpen };
+    void bodyEigenBounds(std::vector<double>& sphereSum, std::vector<double>& clumpSum,
+                         BoundPart part = BoundPart::AllSummed) const;
     /// The largest of those bounds over the bodies that are not wholly prescribed.
     double largestFreeBound(const std::vector<double>& sphereSum, const std::vector<double>& clumpSum) const;
     void refreshTimeStep();
@@ -269,6 +292,8 @@ private:
     /// (subtracted from xj - xi); per sphere, the periods its position was outside the base one at the
     /// last rebuild [m]. Both are fixed between rebuilds and derived again on loading.
     std::vector<double> pairShift_, sphereShift_;
+    /// The last power iteration's vector (6 per body: free spheres, then clumps), its warm start.
+    std::vector<double> spectralVector_;
 
     // The energy ledger is evaluated at the last force evaluation (step n): positions x_n and, for kinetic
     // energy, v_{n-1/2} . v_{n+1/2}, which the central-difference scheme conserves exactly for a linear

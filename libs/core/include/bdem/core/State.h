@@ -178,6 +178,7 @@ void forEachColumn(State& s, Visit&& visit) {
     visit(Value<int>{{"settingPeriodicAxis", T::Run, "-", C::Any}, g.periodicAxis});
     visit(Value<double>{{"settingPeriodicOrigin", T::Run, "m"}, g.periodicOrigin});
     visit(Value<double>{{"settingPeriodicLength", T::Run, "m", C::NonNegative}, g.periodicLength});
+    visit(Value<StepLimit>{{"settingStepLimit", T::Run, "-", C::AtMost, {}, {}, 1}, g.stepLimit});
 
     // materials
     using M = Material;
