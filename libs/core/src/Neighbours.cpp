@@ -43,11 +43,6 @@ void Simulation::buildNeighbours() {
     const Settings& settings = st_.settings;
     const int axis = settings.periodicAxis;
     const double period = settings.periodicLength;
-    auto wrapped = [&](const Vec3& x) {
-        Vec3 w = x;
-        if (axis >= 0) w[axis] -= period * std::floor((x[axis] - settings.periodicOrigin) / period);
-        return w;
-    };
     double rMax = 0;
     Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
     for (std::size_t s = 0; s < n; ++s) {
@@ -85,7 +80,7 @@ void Simulation::buildNeighbours() {
     const std::size_t cells = static_cast<std::size_t>(dims.x()) * dims.y() * dims.z();
     std::vector<std::int32_t> cellOf(n), cellStart(cells + 1, 0), cellItems(n);
     auto cellCoord = [&](const Vec3& x) {
-        const Vec3 w = wrapped(x);
+        const Vec3 w = wrappedPosition(x);
         Eigen::Vector3i c;
         for (int k = 0; k < 3; ++k) c[k] = std::clamp(static_cast<int>((w[k] - lo[k]) / cellSize[k]), 0, dims[k] - 1);
         return c;
@@ -115,12 +110,6 @@ void Simulation::buildNeighbours() {
             out[count++] = x;
         }
         return count;
-    };
-    // centre-to-centre vector from i to j through the nearest image
-    auto separation = [&](const Vec3& xi, const Vec3& xj) {
-        Vec3 d = xj - xi;
-        if (axis >= 0) d[axis] -= period * std::nearbyint(d[axis] / period);
-        return d;
     };
 
     // ---- candidate rows, merged with the old rows to carry history --------------------------------------
@@ -156,7 +145,7 @@ void Simulation::buildNeighbours() {
                             if (j <= static_cast<std::int32_t>(i)) continue;
                             if (ci >= 0 && st_.clump[j] == ci) continue;
                             const double cut = ri + st_.radius[j] + st_.skin;
-                            if (separation(xi, st_.position[j]).squaredNorm() < cut * cut) row.push_back(j);
+                            if (nearestImage(st_.position[j] - xi).squaredNorm() < cut * cut) row.push_back(j);
                         }
                     }
             // An intact bond keeps its pair in the list however far it has stretched.

@@ -140,12 +140,7 @@ int Simulation::addBond(int i, int j, const BondStrength& strength) {
         throw InputError("bond: spheres " + std::to_string(i) + " and " + std::to_string(j) +
                          " are members of one clump, which is already rigid");
     if (i > j) std::swap(i, j);
-    Vec3 d = st_.position[j] - st_.position[i];
-    if (st_.settings.periodic()) {
-        const int axis = st_.settings.periodicAxis;
-        d[axis] -= st_.settings.periodicLength * std::nearbyint(d[axis] / st_.settings.periodicLength);
-    }
-    const double gap = d.norm() - st_.radius[i] - st_.radius[j];
+    const double gap = nearestImage(st_.position[j] - st_.position[i]).norm() - st_.radius[i] - st_.radius[j];
     if (std::abs(gap) > 1e-6 * std::min(st_.radius[i], st_.radius[j]))
         throw InputError("bond: spheres " + std::to_string(i) + " and " + std::to_string(j) +
                          " are not touching (gap " + formatNumber(gap) + " m); bonds join tangent spheres");
@@ -352,6 +347,12 @@ Vec3 Simulation::wrappedPosition(const Vec3& x) const {
     if (st_.settings.periodic())
         w[st_.settings.periodicAxis] -= st_.settings.periodicLength * static_cast<double>(periodicImage(x));
     return w;
+}
+
+Vec3 Simulation::nearestImage(Vec3 d) const {
+    const Settings& s = st_.settings;
+    if (s.periodic()) d[s.periodicAxis] -= s.periodicLength * std::nearbyint(d[s.periodicAxis] / s.periodicLength);
+    return d;
 }
 
 void Simulation::ensureReady() {

@@ -209,6 +209,8 @@ public:
     std::int64_t periodicImage(const Vec3& x) const;
     /// x moved by whole periods into [origin, origin + length) along the axis; x itself without one.
     Vec3 wrappedPosition(const Vec3& x) const;
+    /// A separation d moved by whole periods to its nearest image; d itself without a periodic axis.
+    Vec3 nearestImage(Vec3 d) const;
 
     // ---- persistence ---------------------------------------------------------------------------------
     /// Everything needed to continue this run exactly (see State.h).
