@@ -42,7 +42,11 @@ const Schema& bedSectionSchema() {
             .real("section.cribHeight", defaults.cribHeight, closed(0, 10),
                   "crib surface above the sleeper base: the sleeper's height at its centre [m]")
             .real("section.shoulderStart", defaults.shoulderStart, openRange(0, 50), "|x| where the shoulder heap begins: the sleeper end [m]")
-            .real("section.modelLength", defaults.modelLength, openRange(0, 100), "model length along the track: one sleeper spacing [m]");
+            .real("section.modelLength", defaults.modelLength, openRange(0, 100), "model length along the track: one sleeper spacing [m]")
+            .choice("section.ends", "walls", {"walls", "periodic"},
+                    "the model's ends along the track: walls, a bay boxed in by two end walls; periodic, the bay "
+                    "repeats every section.modelLength (a track with a sleeper every modelLength). packBed "
+                    "applies it, the later tools run with the bed's");
         return s;
     }();
     return schema;
@@ -78,6 +82,7 @@ geometry::BedSectionSize readBedSection(const Dictionary& d) {
     s.cribHeight = d.real("section.cribHeight");
     s.shoulderStart = d.real("section.shoulderStart");
     s.modelLength = d.real("section.modelLength");
+    s.periodicEnds = d.choice<bool>("section.ends", {{"walls", false}, {"periodic", true}});
     return s;
 }
 

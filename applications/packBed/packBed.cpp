@@ -126,6 +126,7 @@ void pack(tool::Context& ctx) {
     const geometry::BedSection section(apps::readBedSection(ctx.dictionary("constant/bedSection")), "constant/bedSection");
     auto settings = readSettings(ctx.dictionary("system/packBedDict"), ctx.threads(), ctx.progressInterval());
     settings.gravity = ctx.control().real("run.gravity");
+    settings.stepLimit = ctx.stepLimit();
 
     caseio::StateExtras input;
     const core::State templatesState = caseio::readState(ctx.caseDirectory().stage(ctx.inputStage()), &input);

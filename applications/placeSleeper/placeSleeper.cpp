@@ -164,7 +164,7 @@ void place(tool::Context& ctx) {
     const auto settings = readSettings(dict, ctx.threads(), ctx.progressInterval());
 
     caseio::StateExtras input, gradation;
-    const core::State bed = caseio::readState(ctx.caseDirectory().stage(ctx.inputStage()), &input);
+    const core::State bed = ctx.readInputState(&input);
     const core::State templatesState = caseio::readState(ctx.caseDirectory().stage("generateGradation"), &gradation);
     const auto templates = ballast::templatesFromState(templatesState, gradation.numbers["sieveSize"]);
     Random rng(static_cast<std::uint64_t>(ctx.control().integer("run.seed")));

@@ -89,7 +89,7 @@ void writeReport(const std::filesystem::path& folder, const ballast::LateralResu
 void push(tool::Context& ctx) {
     const ballast::LateralSettings settings = readSettings(ctx);
     caseio::StateExtras extras;
-    const core::State input = caseio::readState(ctx.caseDirectory().stage(ctx.inputStage()), &extras);
+    const core::State input = ctx.readInputState(&extras);
     const ballast::SleeperRecord sleeper = ballast::loadSleeper(extras.numbers, "stages/" + ctx.inputStage());
 
     caseio::StageWriter stage(ctx.caseDirectory(), "pushLateral", ctx.overwrite());

@@ -165,7 +165,7 @@ void runCyclicLoad(tool::Context& ctx) {
     const geometry::BedSection section(apps::readBedSection(ctx.dictionary("constant/bedSection")), "constant/bedSection");
     const ballast::CyclicSettings settings = readSettings(ctx, section);
     caseio::StateExtras inputExtras;
-    const core::State input = caseio::readState(ctx.caseDirectory().stage(ctx.inputStage()), &inputExtras);
+    const core::State input = ctx.readInputState(&inputExtras);
     const ballast::SleeperRecord sleeper = ballast::loadSleeper(inputExtras.numbers, "stages/" + ctx.inputStage());
     inputExtras.numbers.erase("cyclicStart"); // a run from an earlier runCyclic stage starts its own record
 

@@ -125,7 +125,7 @@ void makeVoids(tool::Context& ctx) {
     const config::Dictionary& dict = ctx.dictionary("system/voidSleeperDict");
     const auto settings = readSettings(dict, ctx.threads(), ctx.progressInterval());
     caseio::StateExtras extras;
-    const core::State placed = caseio::readState(ctx.caseDirectory().stage(ctx.inputStage()), &extras);
+    const core::State placed = ctx.readInputState(&extras);
     const ballast::SleeperRecord sleeper = ballast::loadSleeper(extras.numbers, "stages/" + ctx.inputStage());
     const geometry::Solid solid = sleeper.solid(placed);
 

@@ -42,3 +42,6 @@ add_test(NAME apps.sleeperPaths COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sleeperPaths
                                         ${BDEM_TUTORIAL_WORK})
 set_tests_properties(apps.sleeperPaths PROPERTIES LABELS apps TIMEOUT 900 FIXTURES_REQUIRED tutorialBed
                                                   RESOURCE_LOCK tutorialRuns PROCESSORS 2)
+
+add_test(NAME apps.periodicBay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/periodicBay.sh ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(apps.periodicBay PROPERTIES LABELS apps TIMEOUT 900 PROCESSORS 2)

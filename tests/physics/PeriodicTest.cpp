@@ -298,3 +298,29 @@ TEST(Periodic, APlaneAcrossThePeriodicAxisIsRefused) {
         EXPECT_NE(std::string(e.what()).find("endWall"), std::string::npos) << e.what();
     }
 }
+
+// The wrapped view that the tools use to judge where a particle is (Settings::wrapped, imageOf,
+// nearestImage), at the boundary itself and just below it, from an origin that is not zero.
+TEST(Periodic, TheWrappedViewPutsEveryPointInTheBasePeriod) {
+    core::Settings s = periodicSettings(Vec3::Zero());
+    s.periodicOrigin = -0.03;
+    const double lo = s.periodicOrigin, hi = s.periodicOrigin + period;
+    EXPECT_EQ(s.imageOf(Vec3(0, lo, 0)), 0);
+    EXPECT_EQ(s.imageOf(Vec3(0, std::nextafter(lo, -1.0), 0)), -1);
+    EXPECT_EQ(s.imageOf(Vec3(0, hi, 0)), 1);
+    EXPECT_EQ(s.imageOf(Vec3(0, lo + 2.5 * period, 0)), 2);
+    for (double y : {lo - 3.7 * period, std::nextafter(lo, -1.0), lo, 0.0, std::nextafter(hi, -1.0), hi, hi + 5.2 * period}) {
+        const Vec3 w = s.wrapped(Vec3(0.4, y, -0.2));
+        EXPECT_GE(w.y(), lo) << y;
+        EXPECT_LE(w.y(), hi) << y; // a point a rounding below lo may land on hi itself
+        EXPECT_EQ(w.x(), 0.4);
+        EXPECT_EQ(w.z(), -0.2);
+        EXPECT_NEAR(std::remainder(w.y() - y, period), 0.0, 1e-15) << y;
+    }
+    EXPECT_NEAR(s.nearestImage(Vec3(0, 0.6 * period, 0)).y(), -0.4 * period, 1e-16);
+    EXPECT_NEAR(s.nearestImage(Vec3(0, -0.6 * period, 0)).y(), 0.4 * period, 1e-16);
+    EXPECT_EQ(s.nearestImage(Vec3(0.3, 0.2 * period, 0.1)), Vec3(0.3, 0.2 * period, 0.1));
+    const core::Settings none = settings(Vec3::Zero(), 0.0, 1);
+    EXPECT_EQ(none.wrapped(Vec3(1, 7, 3)), Vec3(1, 7, 3));
+    EXPECT_EQ(none.imageOf(Vec3(1, 7, 3)), 0);
+}

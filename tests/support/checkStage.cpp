@@ -2,6 +2,8 @@
 // into the engine (which checks that the tables agree) and checks that every number is finite.
 // Prints "spheres N bonds M clumps C walls W" and exits 0, or explains the problem and exits 1.
 // checkStage STAGE_DIR --print-weight: prints the weight of everything in the state [N].
+// checkStage STAGE_DIR --print-scene: prints "periodicAxis A period L stepLimit S walls W crossing P", where P
+// counts the touching pairs whose spheres lie on the two sides of a periodic boundary.
 #include "bdem/base/Error.h"
 #include "bdem/caseio/StateFile.h"
 #include "bdem/core/Simulation.h"
@@ -28,6 +30,23 @@ int main(int argc, char** argv) {
             for (double m : state.clumpMass) mass += m;
             std::cout.precision(17);
             std::cout << mass * state.settings.gravity.norm() << "\n";
+            return 0;
+        }
+        if (argc >= 3 && std::string(argv[2]) == "--print-scene") {
+            const bdem::core::Settings& g = state.settings;
+            std::size_t crossing = 0;
+            if (state.prepared && g.periodic())
+                for (std::size_t i = 0; i < state.radius.size(); ++i)
+                    for (int p = state.pairStart[i]; p < state.pairStart[i + 1]; ++p) {
+                        const int j = state.pairJ[p];
+                        if (state.pairTouching[p] &&
+                            std::abs(g.wrapped(state.position[i])[g.periodicAxis] - g.wrapped(state.position[j])[g.periodicAxis]) >
+                                0.5 * g.periodicLength)
+                            ++crossing;
+                    }
+            std::cout << "periodicAxis " << g.periodicAxis << " period " << g.periodicLength << " stepLimit "
+                      << (g.stepLimit == bdem::core::StepLimit::Spectral ? "spectral" : "bound") << " walls "
+                      << state.walls.size() << " crossing " << crossing << "\n";
             return 0;
         }
         for (std::size_t k = 0; k < state.radius.size(); ++k)

@@ -68,7 +68,10 @@ BedMeasures measureBed(const core::State& s, const geometry::Polygon& section, d
             const auto c = [cell](double v, int d) { return static_cast<std::uint64_t>(std::floor(v / cell) + d + (1 << 20)); };
             return (c(x.x(), dx) << 42) ^ (c(x.y(), dy) << 21) ^ c(x.z(), dz);
         };
-        for (std::size_t k = 0; k < n; ++k) grid[key(s.position[k], 0, 0, 0)].push_back(static_cast<std::uint32_t>(k));
+        // with periodic ends a sphere may have crossed one: its wrapped place is where it fills the bed
+        std::vector<Vec3> at(n);
+        for (std::size_t k = 0; k < n; ++k) at[k] = s.settings.wrapped(s.position[k]);
+        for (std::size_t k = 0; k < n; ++k) grid[key(at[k], 0, 0, 0)].push_back(static_cast<std::uint32_t>(k));
         double xMin = INFINITY, xMax = -INFINITY, zMin = INFINITY, zMax = -INFINITY;
         for (const auto& v : section.vertices()) {
             xMin = std::min(xMin, v.x());
@@ -91,7 +94,7 @@ BedMeasures measureBed(const core::State& s, const geometry::Polygon& section, d
                         const auto it = grid.find(key(x, dx, dy, dz));
                         if (it == grid.end()) continue;
                         for (std::uint32_t k : it->second)
-                            if ((s.position[k] - x).squaredNorm() < s.radius[k] * s.radius[k]) {
+                            if ((at[k] - x).squaredNorm() < s.radius[k] * s.radius[k]) {
                                 solid = true;
                                 break;
                             }

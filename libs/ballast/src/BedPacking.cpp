@@ -81,6 +81,21 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     const double halfWidth = section.halfWidthAtFormation();
     const double length = section.size().modelLength;
     const Vec3 lo(-halfWidth, 0.0, 0.0), hi(halfWidth, length, INFINITY);
+    const bool periodic = section.size().periodicEnds;
+    if (periodic) {
+        // Two particle sizes: a particle then always has others between it and its own image, and no
+        // particle can reach round the period to meet itself.
+        double size = 0, extent = 0;
+        for (const ClusterTemplate& t : templates) {
+            size = std::max(size, t.sieveSize);
+            extent = std::max(extent, 2 * t.boundingRadius());
+        }
+        const double shortest = std::max(2 * size, extent);
+        if (!(length > shortest))
+            throw InputError("constant/bedSection", "section.modelLength", formatNumber(length),
+                             "more than two particle sizes with section.ends = periodic (2 x the largest sieve size, " +
+                                 formatNumber(2 * size) + " m, and the longest particle, " + formatNumber(extent) + " m)");
+    }
 
     // ---- placement -------------------------------------------------------------------------------------
     Stopwatch clock;
@@ -101,8 +116,14 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     engine.stiffnessConvention = materials.convention;
     engine.trackEnergy = false;
     engine.threads = settings.threads;
+    engine.stepLimit = settings.stepLimit;
     engine.domainMin = Vec3(-2 * halfWidth, -length, -1.0);
     engine.domainMax = Vec3(2 * halfWidth, 2 * length, columnTop + 10.0);
+    if (periodic) {
+        engine.periodicAxis = 1;
+        engine.periodicOrigin = 0.0;
+        engine.periodicLength = length;
+    }
     sim.setSettings(engine);
     core::Material scaled = materials.ballast;
     scaled.density *= settings.densityScale;
@@ -110,8 +131,8 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     const int floorWall = sim.addPlane("floor", Vec3(0, 0, 0), Vec3(0, 0, 1), materials.wall);
     sim.addPlane("sideLow", Vec3(-halfWidth, 0, 0), Vec3(1, 0, 0), materials.wall);
     sim.addPlane("sideHigh", Vec3(halfWidth, 0, 0), Vec3(-1, 0, 0), materials.wall);
-    const int endLowWall = sim.addPlane("endLow", Vec3(0, 0, 0), Vec3(0, 1, 0), materials.wall);
-    const int endHighWall = sim.addPlane("endHigh", Vec3(0, length, 0), Vec3(0, -1, 0), materials.wall);
+    const int endLowWall = periodic ? -1 : sim.addPlane("endLow", Vec3(0, 0, 0), Vec3(0, 1, 0), materials.wall);
+    const int endHighWall = periodic ? -1 : sim.addPlane("endHigh", Vec3(0, length, 0), Vec3(0, -1, 0), materials.wall);
     std::vector<int> clumpTemplate;
     for (std::size_t p = 0; p < placed.size(); ++p) {
         const core::MassProperties props = clusterMassProperties(placed[p].centres, placed[p].radius, scaled.density);
@@ -176,7 +197,8 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     }
     state = core::keepSpheres(state, keep);
     // floor and ends stay; the plate and the vertical sides go (the lists are rebuilt on loading)
-    state.walls = {state.walls[floorWall], state.walls[endLowWall], state.walls[endHighWall]};
+    state.walls = periodic ? std::vector<core::Wall>{state.walls[floorWall]}
+                           : std::vector<core::Wall>{state.walls[floorWall], state.walls[endLowWall], state.walls[endHighWall]};
     state.prepared = false;
     state.energyStarted = false;
     result.clusterTemplate = keptTemplate;

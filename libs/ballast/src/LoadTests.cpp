@@ -213,7 +213,7 @@ std::vector<int> nearestClusters(const core::State& state, int sleeperClump, con
         int best = -1;
         double bestDistance = std::numeric_limits<double>::infinity();
         for (const auto& [group, c] : centres) {
-            const double d = (c.first / c.second - p).squaredNorm();
+            const double d = state.settings.nearestImage(c.first / c.second - p).squaredNorm();
             if (d < bestDistance) {
                 bestDistance = d;
                 best = group;

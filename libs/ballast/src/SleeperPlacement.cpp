@@ -91,7 +91,8 @@ std::map<int, Vec3> groupCentroids(const core::State& s) {
         mass += s.mass[k];
     }
     std::map<int, Vec3> out;
-    for (const auto& [g, sum] : sums) out[g] = sum.first / sum.second;
+    // a particle that crossed a periodic end is judged where it is in the model, not where it wandered
+    for (const auto& [g, sum] : sums) out[g] = s.settings.wrapped(sum.first / sum.second);
     return out;
 }
 
@@ -134,7 +135,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     std::set<int> hit;
     if (settings.removal == RemovalRule::AnySphere) {
         hit = groupsWhere(bed, [&](std::size_t k) {
-            return sphereTouchesSolid(atDesign, bed.position[k], bed.radius[k], settings.removalTolerance);
+            return sphereTouchesSolid(atDesign, bed.settings.wrapped(bed.position[k]), bed.radius[k], settings.removalTolerance);
         });
     } else {
         for (const auto& [group, centroid] : groupCentroids(bed))
@@ -148,7 +149,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
         if (hit.count(bed.group[k])) {
             keep[k] = false;
             result.massRemoved += bed.mass[k];
-        } else if (sphereTouchesSolid(atDesign, bed.position[k], bed.radius[k], settings.removalTolerance)) {
+        } else if (sphereTouchesSolid(atDesign, bed.settings.wrapped(bed.position[k]), bed.radius[k], settings.removalTolerance)) {
             lift = std::max(lift, bed.position[k].z() + bed.radius[k] - design);
         }
     }
@@ -245,9 +246,16 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     SphereHash hash(2.0 * largest);
     {
         const core::State now = sim.saveState();
+        const double period = now.settings.periodic() ? length : 0.0;
         for (std::size_t k = 0; k < now.radius.size(); ++k) {
-            heights.raise(now.position[k], now.radius[k]);
-            hash.insert(now.position[k], now.radius[k]);
+            const Vec3 at = now.settings.wrapped(now.position[k]);
+            heights.raise(at, now.radius[k]);
+            hash.insert(at, now.radius[k]);
+            // with periodic ends a sphere near one end also stands in the way of a particle at the other
+            if (period > 0) {
+                if (at.y() < 2.0 * largest) hash.insert(at + Vec3(0, period, 0), now.radius[k]);
+                if (at.y() > period - 2.0 * largest) hash.insert(at - Vec3(0, period, 0), now.radius[k]);
+            }
         }
     }
     core::Material scaled = materials.ballast;
@@ -342,7 +350,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
             keptTemplate.push_back(-1);
             continue;
         }
-        const Vec3& p = state.clumpPosition[c];
+        const Vec3 p = state.settings.wrapped(state.clumpPosition[c]);
         const bool onSleeper = std::abs(p.x()) <= hi.x() && std::abs(p.y() - yc) <= sleeperHalfWidth;
         if (full.contains(geometry::Vec2(p.x(), p.z())) && !onSleeper) {
             keptTemplate.push_back(clumpTemplate[c]);
@@ -458,7 +466,7 @@ std::size_t clearVoids(core::State& state, const std::vector<VoidRegion>& region
         std::set<int> hit;
         if (rule == RemovalRule::AnySphere) {
             hit = groupsWhere(state, [&](std::size_t k) {
-                return sphereTouchesSolid(regions[r].solid, state.position[k], state.radius[k]);
+                return sphereTouchesSolid(regions[r].solid, state.settings.wrapped(state.position[k]), state.radius[k]);
             });
         } else {
             for (const auto& [g, c] : groupCentroids(state))

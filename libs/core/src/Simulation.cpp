@@ -336,24 +336,11 @@ void Simulation::rebuildLaws() {
     lawsDirty_ = false;
 }
 
-std::int64_t Simulation::periodicImage(const Vec3& x) const {
-    const Settings& s = st_.settings;
-    if (!s.periodic()) return 0;
-    return static_cast<std::int64_t>(std::floor((x[s.periodicAxis] - s.periodicOrigin) / s.periodicLength));
-}
+std::int64_t Simulation::periodicImage(const Vec3& x) const { return st_.settings.imageOf(x); }
 
-Vec3 Simulation::wrappedPosition(const Vec3& x) const {
-    Vec3 w = x;
-    if (st_.settings.periodic())
-        w[st_.settings.periodicAxis] -= st_.settings.periodicLength * static_cast<double>(periodicImage(x));
-    return w;
-}
+Vec3 Simulation::wrappedPosition(const Vec3& x) const { return st_.settings.wrapped(x); }
 
-Vec3 Simulation::nearestImage(Vec3 d) const {
-    const Settings& s = st_.settings;
-    if (s.periodic()) d[s.periodicAxis] -= s.periodicLength * std::nearbyint(d[s.periodicAxis] / s.periodicLength);
-    return d;
-}
+Vec3 Simulation::nearestImage(Vec3 d) const { return st_.settings.nearestImage(d); }
 
 void Simulation::ensureReady() {
     if (lawsDirty_) rebuildLaws();

@@ -40,7 +40,11 @@ const config::Schema& controlDictSchema() {
                   "run with the bed's [m/s^2]")
             .text("run.preset", "none",
                   "fidelity preset: a file of etc/presets (quick, engineering, paper, test), a path relative to the "
-                  "case, or none; the case's own dictionaries override it [-]");
+                  "case, or none; the case's own dictionaries override it [-]")
+            .choice("run.stepLimit", "bound", {"bound", "spectral"},
+                    "what the automatic time step is a fraction of: bound, a bound over every neighbour "
+                    "candidate (rigorous, 1.3 to 1.8 times below the real limit in a bed); spectral, the largest "
+                    "eigenfrequency of the touching contacts and intact bonds with margins (doc/engine.md)");
         return s;
     }();
     return schema;
@@ -67,6 +71,17 @@ std::filesystem::path etcDirectory() {
 }
 
 double Context::progressInterval() const { return control().real("run.progressInterval"); }
+
+core::StepLimit Context::stepLimit() const {
+    return control().choice<core::StepLimit>("run.stepLimit",
+                                             {{"bound", core::StepLimit::Bound}, {"spectral", core::StepLimit::Spectral}});
+}
+
+core::State Context::readInputState(caseio::StateExtras* extras) const {
+    core::State state = caseio::readState(caseDirectory().stage(inputStage()), extras);
+    state.settings.stepLimit = stepLimit();
+    return state;
+}
 
 void Context::requireInput() const { case_->requireStage(input_, spec_.name); }
 

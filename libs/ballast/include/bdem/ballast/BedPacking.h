@@ -33,6 +33,7 @@ inline constexpr double kUnsetGravity = std::numeric_limits<double>::quiet_NaN()
 struct PackingSettings {
     double gravity = kUnsetGravity; ///< magnitude, along -z; no default here: controlDict's run.gravity [m/s^2]
     double timeStepSafety = 0.5;
+    core::StepLimit stepLimit = core::StepLimit::Bound; ///< what timeStepSafety is a fraction of
     double densityScale = 100.0; ///< mass scaling while raining and compacting (quasi-static) [-]
     double placementLevelStep = 0.25; ///< level rise per failed batch, in bounding radii [-]
     int placementTries = 40;

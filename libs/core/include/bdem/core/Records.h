@@ -6,6 +6,7 @@
 #include "bdem/core/Types.h"
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -93,6 +94,20 @@ struct Settings {
     double periodicOrigin = 0.0; ///< [m]
     double periodicLength = 0.0; ///< [m], > 2 (2 r_max + skin) when periodicAxis >= 0
     bool periodic() const { return periodicAxis >= 0; }
+    /// Which period x lies in: floor((x - origin) / length) along the axis; 0 without a periodic axis.
+    std::int64_t imageOf(const Vec3& x) const {
+        return periodic() ? static_cast<std::int64_t>(std::floor((x[periodicAxis] - periodicOrigin) / periodicLength)) : 0;
+    }
+    /// x moved by whole periods into [origin, origin + length) along the axis; x itself without one.
+    Vec3 wrapped(Vec3 x) const {
+        if (periodic()) x[periodicAxis] -= periodicLength * static_cast<double>(imageOf(x));
+        return x;
+    }
+    /// A separation d moved by whole periods to its nearest image; d itself without a periodic axis.
+    Vec3 nearestImage(Vec3 d) const {
+        if (periodic()) d[periodicAxis] -= periodicLength * std::nearbyint(d[periodicAxis] / periodicLength);
+        return d;
+    }
     StepLimit stepLimit = StepLimit::Bound;
 };
 

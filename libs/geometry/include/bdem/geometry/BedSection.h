@@ -24,6 +24,9 @@ struct BedSectionSize {
     double cribHeight = 0.185;  ///< crib surface above the sleeper base (sleeper height at centre) [m]
     double shoulderStart = 1.3; ///< |x| where the heap begins (sleeper half length) [m]
     double modelLength = 0.6;   ///< along the track [m]
+    /// The ends of the model along the track: false, walls at y = 0 and modelLength (one bay boxed in);
+    /// true, periodic with period modelLength (a track with a sleeper every modelLength).
+    bool periodicEnds = false;
 };
 
 class BedSection {

@@ -5,6 +5,8 @@
 // Exit codes: 0 ok, 1 input or case error, 2 numerical or internal failure, 3 refused overwrite.
 
 #include "bdem/caseio/CaseDirectory.h"
+#include "bdem/caseio/StateFile.h"
+#include "bdem/core/Records.h"
 #include "bdem/config/Dictionary.h"
 
 #include <functional>
@@ -41,6 +43,11 @@ public:
     bool resume() const { return resume_; }
     int threads() const { return threads_; }
     double progressInterval() const;
+    /// run.stepLimit of system/controlDict: every simulation of the tool takes its step from it.
+    core::StepLimit stepLimit() const;
+    /// The input stage's state with this run's engine choices of system/controlDict (run.stepLimit)
+    /// put over the ones it was saved with, so each tool runs at its own case's settings.
+    core::State readInputState(caseio::StateExtras* extras) const;
     const ToolSpec& spec() const { return spec_; }
     /// Provenance filled in by the runtime (tool, version, command line, dictionary hashes, times); tools
     /// add their counts and results before writing the stage.

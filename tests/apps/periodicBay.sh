@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# periodicBay.sh BIN_DIR: the tools on a bed with periodic ends (section.ends = periodic) and the spectral
+# step (run.stepLimit = spectral). packBed makes a bay that repeats along the track: no end walls, touching
+# pairs across the boundary, the state saved with the step limit; placeSleeper fills
+# the cribs of that bay without overlaps across the boundary; a period shorter than two particle sizes is
+# refused naming the key, and leaves the stage that is there untouched.
+set -uo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+bin="$1"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+. "$here/../support/expect.sh"
+
+small=(-set section.topWidth=0.2 -set section.thickness=0.06 -set section.cribHeight=0.04
+       -set section.shoulderHeap=0.02 -set section.shoulderStart=0.05 -set section.modelLength=0.14
+       -set section.ends=periodic -set run.stepLimit=spectral)
+c="$work/case"
+mkdir -p "$c/system" "$c/constant"
+touch "$c/system/generateGradationDict" "$c/system/packBedDict" "$c/constant/materials" "$c/constant/bedSection"
+"$bin/generateGradation" -case "$c" "${small[@]}" -set curve.file=specialGradeMidline -set clusters.maxSpheres=8 \
+  >/dev/null || { echo "FAIL: generateGradation"; exit 1; }
+# loose targets and no plate: this checks the periodic bay, not the packing (the engine's tests check
+# that wrapping bodies give the same bytes for any thread count)
+"$bin/packBed" -case "$c" "${small[@]}" -threads 2 -set compaction.control=none -set rain.ratio=0.3 \
+  -set relax.ratio=0.3 >"$c/log" 2>&1 || { tail "$c/log"; echo "FAIL: packBed with periodic ends"; exit 1; }
+grep "finished in" "$c/log"
+scene=$("$bin/checkStage" "$c/stages/packBed" --print-scene) || fail "the periodic bed does not load: $scene"
+read -r _ axis _ period _ limit _ walls _ crossing <<<"$scene"
+[ "$axis" = 1 ] && [ "$period" = 0.14 ] || fail "packBed: periodic axis $axis, period $period; expected y (1), 0.14 m"
+[ "$limit" = spectral ] || fail "packBed: the state runs with the $limit step limit, not run.stepLimit's spectral"
+# the floor and the two slope walls; end walls would make it 5
+[ "$walls" -le 3 ] || fail "packBed: $walls walls with periodic ends"
+[ "$crossing" -gt 0 ] || fail "packBed: no touching pair across the periodic boundary"
+
+# the cribs of a periodic bay: the sleeper of the test preset
+cat > "$c/constant/sleeper" <<'EOF'
+[profile]
+length = 0.1
+railSeatHeight = 0.05
+centreHeight = 0.04
+baseWidth = 0.04
+topWidth = 0.03
+railSeat = 0.03
+centreLength = 0.02
+fastenerOffset = 0.01
+EOF
+: > "$c/system/placeSleeperDict"
+"$bin/placeSleeper" -case "$c" "${small[@]}" -threads 2 -set sleeper.sphereRadius=0.004 -set fill.ratio=0.3 \
+  -set relax.ratio=0.3 -set run.kineticDecay=0.3 >"$c/log.place" 2>&1 ||
+  { tail "$c/log.place"; fail "placeSleeper on the periodic bed"; }
+grep "finished in" "$c/log.place"
+if [ -d "$c/stages/placeSleeper" ]; then
+  scene=$("$bin/checkStage" "$c/stages/placeSleeper" --print-scene) || fail "the placed sleeper does not load: $scene"
+  read -r _ axis _ _ _ limit _ _ _ crossing <<<"$scene"
+  [ "$axis" = 1 ] && [ "$limit" = spectral ] || fail "placeSleeper lost the bed's periodic axis or step limit: $scene"
+  [ "$crossing" -gt 0 ] || fail "placeSleeper: no touching pair across the periodic boundary"
+fi
+
+# a period too short for the particles: the key, the value and the allowed range; the stage stays as it was
+before=$(md5sum "$c/stages/packBed/spheres.vtp")
+expect 1 "constant/bedSection: 'section.modelLength' = 0.1 is not allowed; allowed range: more than two particle sizes" -- \
+  "$bin/packBed" -case "$c" "${small[@]}" -set section.modelLength=0.1 -overwrite
+[ "$(md5sum "$c/stages/packBed/spheres.vtp")" = "$before" ] || fail "the refused packBed changed the stage"
+
+[ "$failures" = 0 ] && echo "periodic bay: no end walls, pairs across the boundary, cribs filled, a short period refused"
+exit "$((failures > 0))"
