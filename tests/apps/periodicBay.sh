@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # periodicBay.sh BIN_DIR: the tools on a bed with periodic ends (section.ends = periodic) and the spectral
 # step (run.stepLimit = spectral). packBed makes a bay that repeats along the track: no end walls, touching
-# pairs across the boundary, the state saved with the step limit; placeSleeper fills
-# the cribs of that bay without overlaps across the boundary; a period shorter than two particle sizes is
+# pairs across the boundary, the state saved with the step limit; placeSleeper, with its own step limit
+# over the bed's, fills the cribs of that bay without overlaps across the boundary; a period shorter than two particle sizes is
 # refused naming the key, and leaves the stage that is there untouched.
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -45,14 +45,16 @@ centreLength = 0.02
 fastenerOffset = 0.01
 EOF
 : > "$c/system/placeSleeperDict"
-"$bin/placeSleeper" -case "$c" "${small[@]}" -threads 2 -set sleeper.sphereRadius=0.004 -set fill.ratio=0.3 \
-  -set relax.ratio=0.3 -set run.kineticDecay=0.3 >"$c/log.place" 2>&1 ||
+# run.stepLimit = bound here, after packBed's spectral: the tool's own choice goes over its input stage's
+"$bin/placeSleeper" -case "$c" "${small[@]}" -set run.stepLimit=bound -threads 2 -set sleeper.sphereRadius=0.004 \
+  -set fill.ratio=0.3 -set relax.ratio=0.3 -set run.kineticDecay=0.3 >"$c/log.place" 2>&1 ||
   { tail "$c/log.place"; fail "placeSleeper on the periodic bed"; }
 grep "finished in" "$c/log.place"
 if [ -d "$c/stages/placeSleeper" ]; then
   scene=$("$bin/checkStage" "$c/stages/placeSleeper" --print-scene) || fail "the placed sleeper does not load: $scene"
   read -r _ axis _ _ _ limit _ _ _ crossing <<<"$scene"
-  [ "$axis" = 1 ] && [ "$limit" = spectral ] || fail "placeSleeper lost the bed's periodic axis or step limit: $scene"
+  [ "$axis" = 1 ] || fail "placeSleeper lost the bed's periodic axis: $scene"
+  [ "$limit" = bound ] || fail "placeSleeper ran with the $limit step limit of its input, not its own run.stepLimit = bound"
   [ "$crossing" -gt 0 ] || fail "placeSleeper: no touching pair across the periodic boundary"
 fi
 
