@@ -188,7 +188,8 @@ Placement placementOf(core::Table table) {
     case Table::Pairs: return {"contacts.vtp", Where::Cells};
     case Table::PairRows:
     case Table::WallRows:
-    case Table::WallContacts: return {"contacts.vtp", Where::Field};
+    case Table::WallContacts:
+    case Table::MirrorPairs: return {"contacts.vtp", Where::Field};
     case Table::Walls: return {"walls.vtp", Where::Field};
     }
     return {"spheres.vtp", Where::Field};
@@ -196,7 +197,7 @@ Placement placementOf(core::Table table) {
 
 constexpr const char* kStateFiles[] = {"spheres.vtp", "clumps.vtp", "bonds.vtp", "breaks.vtp", "contacts.vtp", "walls.vtp"};
 /// Version of the state files' layout; readers refuse others by name.
-constexpr std::int64_t kFormatVersion = 3;
+constexpr std::int64_t kFormatVersion = 4;
 constexpr const char* kManifest = "state.sums";
 
 vtkFieldData* dataAt(vtkPolyData* data, Where where) {

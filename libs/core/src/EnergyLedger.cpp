@@ -74,6 +74,16 @@ EnergyLedger Simulation::energy() const {
             }
         }
     }
+    for (std::size_t k = 0; k < st_.mirrorI.size(); ++k) {
+        const std::size_t i = static_cast<std::size_t>(st_.mirrorI[k]), j = static_cast<std::size_t>(st_.mirrorJ[k]);
+        const MirrorImage image(st_.settings, st_.mirrorImage[k]);
+        const ContactLaw& law = pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount + st_.material[j]];
+        const double overlap = st_.radius[i] + st_.radius[j] - nearestImage(image.point(x[j]) - x[i]).norm();
+        // a sphere and its own image share one contact, of which the model holds half
+        if (overlap > 0)
+            e.contactStrain += (i == j ? 0.5 : 1.0) * (contact::normalSpringEnergy(law.kn, overlap) +
+                                                       contact::shearSpringEnergy(st_.mirrorShear[k], law.ks));
+    }
     e.frictionDissipated = orderedSum(st_.accFriction);
     e.dashpotDissipated = orderedSum(st_.accDashpot);
     e.bondBreakReleased = orderedSum(st_.accBondBreak);

@@ -70,6 +70,16 @@ double Simulation::particleUnbalancedForceRatio() const {
                 total += f;
                 ++count;
             }
+    // a contact with a mirror image is one of the full scene's; a sphere's with its own image is half
+    double mirrorCount = 0;
+    for (std::size_t k = 0; k < st_.mirrorI.size(); ++k) {
+        const std::size_t i = static_cast<std::size_t>(st_.mirrorI[k]), j = static_cast<std::size_t>(st_.mirrorJ[k]);
+        const double f = st_.mirrorForce[k].norm();
+        if (f <= 0 || (held(i) && held(j))) continue;
+        const double share = i == j ? 0.5 : 1.0;
+        total += share * f;
+        mirrorCount += share;
+    }
     for (std::size_t s = 0; s + 1 < st_.wallStart.size(); ++s) {
         if (held(s)) continue;
         for (int k = st_.wallStart[s]; k < st_.wallStart[s + 1]; ++k) {
@@ -80,8 +90,8 @@ double Simulation::particleUnbalancedForceRatio() const {
         }
     }
     if (bodies == 0) return 0.0;
-    if (count == 0) return INFINITY;
-    return unbalanced / static_cast<double>(bodies) / (total / static_cast<double>(count));
+    if (count == 0 && mirrorCount == 0) return INFINITY;
+    return unbalanced / static_cast<double>(bodies) / (total / (static_cast<double>(count) + mirrorCount));
 }
 
 ContactStatistics Simulation::contactStatistics() const {
@@ -101,9 +111,19 @@ ContactStatistics Simulation::contactStatistics() const {
         total += f;
         stats.maxForce = std::max(stats.maxForce, f);
     }
+    double mirrorCount = 0;
+    for (std::size_t k = 0; k < st_.mirrorI.size(); ++k) {
+        const double f = st_.mirrorForce[k].norm();
+        if (f <= 0) continue;
+        const double share = st_.mirrorI[k] == st_.mirrorJ[k] ? 0.5 : 1.0;
+        ++stats.mirrorContacts;
+        total += share * f;
+        mirrorCount += share;
+        stats.maxForce = std::max(stats.maxForce, f);
+    }
     for (const Bond& bond : st_.bonds) stats.intactBonds += bond.state == BondState::Intact;
-    const std::size_t count = stats.sphereContacts + stats.wallContacts;
-    stats.meanForce = count ? total / static_cast<double>(count) : 0.0;
+    const double count = static_cast<double>(stats.sphereContacts + stats.wallContacts) + mirrorCount;
+    stats.meanForce = count > 0 ? total / count : 0.0;
     return stats;
 }
 

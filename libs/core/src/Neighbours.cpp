@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <numeric>
+#include <tuple>
 
 namespace bdem::core {
 
@@ -112,6 +113,19 @@ void Simulation::buildNeighbours() {
         return count;
     };
 
+    // every sphere in the cells around (and including) the one of point x, in a fixed order
+    auto forEachNear = [&](const Vec3& x, auto&& visit) {
+        const Eigen::Vector3i c = cellCoord(x);
+        std::array<int, 3> xs{}, ys{}, zs{};
+        const int nx = neighbourCells(0, c.x(), xs), ny = neighbourCells(1, c.y(), ys), nz = neighbourCells(2, c.z(), zs);
+        for (int a = 0; a < nz; ++a)
+            for (int b = 0; b < ny; ++b)
+                for (int e = 0; e < nx; ++e) {
+                    const std::size_t id = (static_cast<std::size_t>(zs[a]) * dims.y() + ys[b]) * dims.x() + xs[e];
+                    for (int k = cellStart[id]; k < cellStart[id + 1]; ++k) visit(cellItems[k]);
+                }
+    };
+
     // ---- candidate rows, merged with the old rows to carry history --------------------------------------
     std::vector<std::vector<std::int32_t>> threadJ(threads);
     std::vector<std::vector<PairHistory>> threadHist(threads);
@@ -133,21 +147,12 @@ void Simulation::buildNeighbours() {
             const Vec3 xi = st_.position[i];
             const double ri = st_.radius[i];
             const int ci = st_.clump[i];
-            const Eigen::Vector3i c = cellCoord(xi);
-            std::array<int, 3> xs{}, ys{}, zs{};
-            const int nx = neighbourCells(0, c.x(), xs), ny = neighbourCells(1, c.y(), ys), nz = neighbourCells(2, c.z(), zs);
-            for (int a = 0; a < nz; ++a)
-                for (int b = 0; b < ny; ++b)
-                    for (int e = 0; e < nx; ++e) {
-                        const std::size_t id = (static_cast<std::size_t>(zs[a]) * dims.y() + ys[b]) * dims.x() + xs[e];
-                        for (int k = cellStart[id]; k < cellStart[id + 1]; ++k) {
-                            const std::int32_t j = cellItems[k];
-                            if (j <= static_cast<std::int32_t>(i)) continue;
-                            if (ci >= 0 && st_.clump[j] == ci) continue;
-                            const double cut = ri + st_.radius[j] + st_.skin;
-                            if (nearestImage(st_.position[j] - xi).squaredNorm() < cut * cut) row.push_back(j);
-                        }
-                    }
+            forEachNear(xi, [&](std::int32_t j) {
+                if (j <= static_cast<std::int32_t>(i)) return;
+                if (ci >= 0 && st_.clump[j] == ci) return;
+                const double cut = ri + st_.radius[j] + st_.skin;
+                if (nearestImage(st_.position[j] - xi).squaredNorm() < cut * cut) row.push_back(j);
+            });
             // An intact bond keeps its pair in the list however far it has stretched.
             // (not inside one clump: a bond there is dormant until the clump is turned back into spheres)
             for (std::int32_t j : bondPartners_[i])
@@ -219,11 +224,77 @@ void Simulation::buildNeighbours() {
         for (std::size_t p = 0; p < pairs; ++p) revPair_[fill[st_.pairJ[p]]++] = static_cast<std::int32_t>(p);
     }
 
+    // a sphere near a mirror plane looks for partners around its own image through the plane(s)
+    buildMirrorPairs(forEachNear, rMax);
     computePeriodicShifts(st_.position);
     buildWallCandidates();
     balanceWork();
     st_.positionAtBuild = st_.position;
     for (Wall& wall : st_.walls) wall.displacementSinceBuild = Vec3::Zero();
+}
+
+template <class CellsNear>
+void Simulation::buildMirrorPairs(CellsNear&& cellsNear, double rMax) {
+    const Settings& settings = st_.settings;
+    std::vector<std::int32_t> oldI = std::move(st_.mirrorI), oldJ = std::move(st_.mirrorJ),
+                              oldTouching = std::move(st_.mirrorTouching);
+    std::vector<std::uint8_t> oldImage = std::move(st_.mirrorImage);
+    std::vector<Vec3> oldShear = std::move(st_.mirrorShear);
+    for (auto* column : {&st_.mirrorI, &st_.mirrorJ, &st_.mirrorTouching}) column->clear();
+    st_.mirrorImage.clear();
+    st_.mirrorShear.clear();
+    st_.mirrorForce.clear();
+    if (!settings.mirrored()) return;
+    const std::size_t n = st_.radius.size();
+    const double reach = 2.0 * rMax + st_.skin;
+    for (int axis = 0; axis < 3; ++axis)
+        if ((settings.mirrorPlanes & (1 << axis)) && (settings.mirrorPlanes & (1 << (axis + 3))) &&
+            n > 0 && !(settings.mirrorUpper[axis] - settings.mirrorLower[axis] >= 2.0 * reach))
+            throw InputError("engine settings", std::string("mirrorUpper.") + "xyz"[axis],
+                             formatNumber(settings.mirrorUpper[axis]),
+                             "[" + formatNumber(settings.mirrorLower[axis] + 2.0 * reach) +
+                                 ", inf): the two mirror planes on one axis at least twice the neighbour reach "
+                                 "2 r_max + skin apart, so that a sphere meets the image through one of them at most");
+    std::size_t old = 0;
+    std::vector<std::pair<std::int32_t, std::uint8_t>> row;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Vec3 xi = st_.position[i];
+        const double ri = st_.radius[i];
+        unsigned near = 0;
+        for (int bit = 0; bit < 6; ++bit)
+            if ((settings.mirrorPlanes & (1 << bit)) && std::abs(xi[bit % 3] - settings.mirrorPlane(bit)) < ri + rMax + st_.skin)
+                near |= 1u << bit;
+        if (near == 0) continue;
+        row.clear();
+        // every image through a set of the near planes, one plane per axis (corners see two or three)
+        for (unsigned mask = 1; mask < 64; ++mask) {
+            if ((mask & ~near) || (mask & (mask >> 3) & 7u)) continue;
+            const MirrorImage image(settings, mask);
+            cellsNear(image.point(xi), [&](std::int32_t j) {
+                if (j < static_cast<std::int32_t>(i)) return;
+                const int c = st_.clump[j];
+                // the image of a cut clump through its own planes is the clump's other part: no contact
+                if (c >= 0 && c == st_.clump[i] && (mask & ~static_cast<unsigned>(st_.clumpMirrorCut[c])) == 0) return;
+                const double cut = ri + st_.radius[j] + st_.skin;
+                if (nearestImage(image.point(st_.position[j]) - xi).squaredNorm() < cut * cut)
+                    row.emplace_back(j, static_cast<std::uint8_t>(mask));
+            });
+        }
+        std::sort(row.begin(), row.end());
+        row.erase(std::unique(row.begin(), row.end()), row.end());
+        const auto key = [](std::int32_t a, std::int32_t b, std::uint8_t m) { return std::make_tuple(a, b, m); };
+        for (const auto& [j, mask] : row) {
+            const auto wanted = key(static_cast<std::int32_t>(i), j, mask);
+            while (old < oldI.size() && key(oldI[old], oldJ[old], oldImage[old]) < wanted) ++old;
+            const bool kept = old < oldI.size() && key(oldI[old], oldJ[old], oldImage[old]) == wanted;
+            st_.mirrorI.push_back(static_cast<std::int32_t>(i));
+            st_.mirrorJ.push_back(j);
+            st_.mirrorImage.push_back(mask);
+            st_.mirrorShear.push_back(kept ? oldShear[old] : Vec3::Zero());
+            st_.mirrorTouching.push_back(kept ? oldTouching[old] : 0);
+        }
+    }
+    st_.mirrorForce.assign(st_.mirrorI.size(), Vec3::Zero());
 }
 
 void Simulation::computePeriodicShifts(const std::vector<Vec3>& atBuild) {

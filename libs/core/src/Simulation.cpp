@@ -6,6 +6,7 @@
 #include "bdem/base/Error.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numbers>
 
@@ -39,8 +40,22 @@ void Simulation::setSettings(const Settings& s) {
         requireInRange(s.periodicOrigin, -1e12, 1e12, true, true, where, "periodicOrigin");
         requirePositive(s.periodicLength, where, "periodicLength");
     }
+    requireInRange(s.mirrorPlanes, 0, 63, true, true, where, "mirrorPlanes");
+    for (int axis = 0; axis < 3; ++axis) {
+        const bool lower = s.mirrorPlanes & (1 << axis), upper = s.mirrorPlanes & (1 << (axis + 3));
+        const std::string name = std::string(1, "xyz"[axis]);
+        if ((lower || upper) && axis == s.periodicAxis)
+            throw InputError(where, "mirrorPlanes", std::to_string(s.mirrorPlanes),
+                             "no plane across the periodic axis " + name + ": two mirror planes on one axis stand for a period");
+        if (lower) requireInRange(s.mirrorLower[axis], -1e12, 1e12, true, true, where, "mirrorLower." + name);
+        if (upper) requireInRange(s.mirrorUpper[axis], -1e12, 1e12, true, true, where, "mirrorUpper." + name);
+        if (lower && upper && !(s.mirrorUpper[axis] > s.mirrorLower[axis]))
+            throw InputError(where, "mirrorUpper." + name, formatNumber(s.mirrorUpper[axis]),
+                             "(" + formatNumber(s.mirrorLower[axis]) + ", inf): above the lower mirror plane");
+    }
     if (s.periodicAxis != st_.settings.periodicAxis || s.periodicOrigin != st_.settings.periodicOrigin ||
-        s.periodicLength != st_.settings.periodicLength)
+        s.periodicLength != st_.settings.periodicLength || s.mirrorPlanes != st_.settings.mirrorPlanes ||
+        s.mirrorLower != st_.settings.mirrorLower || s.mirrorUpper != st_.settings.mirrorUpper)
         ready_ = false;
     if (s.neighbourSkin != st_.settings.neighbourSkin || s.stiffnessConvention != st_.settings.stiffnessConvention)
         ready_ = false;
@@ -290,6 +305,18 @@ void Simulation::setClumpDofs(int c, unsigned mask) {
     st_.clumpDofs[c] = static_cast<std::uint8_t>(mask & FixAll);
 }
 
+void Simulation::setClumpMirrorCut(int c, unsigned planes) {
+    requireIndex(static_cast<std::size_t>(c), st_.clumpMass.size(), "clump");
+    requireInRange(static_cast<int>(planes), 0, 63, true, true, "clump", "mirrorCut");
+    const unsigned before = st_.clumpMirrorCut[c];
+    st_.clumpMirrorCut[c] = static_cast<std::uint8_t>(planes);
+    // A member's mass stands for its body at a contact (effective mass of a dashpot): the whole body,
+    // of which the clump is one part in 2^(planes).
+    const double scale = std::ldexp(1.0, std::popcount(planes) - std::popcount(before));
+    for (int s = st_.clumpBegin[c]; s < st_.clumpEnd[c]; ++s) st_.mass[s] *= scale;
+    ready_ = false;
+}
+
 void Simulation::setClumpExternalLoad(int c, const Vec3& force, const Vec3& torque) {
     requireIndex(static_cast<std::size_t>(c), st_.clumpMass.size(), "clump");
     requireFinite(force, "clump load", "force");
@@ -354,6 +381,7 @@ void Simulation::ensureReady() {
                                  std::string(1, "xyz"[axis]) +
                                  " cuts the repeating scene; drop it or the periodic axis");
     }
+    if (st_.settings.mirrored()) checkMirrorScene();
     if (st_.skin <= 0 || st_.settings.neighbourSkin > 0) {
         double meanRadius = 0;
         for (double r : st_.radius) meanRadius += r;
@@ -393,6 +421,29 @@ void Simulation::ensureReady() {
         st_.initialEnergy = 0;
         st_.initialEnergy = energy().mechanical();
     }
+}
+
+void Simulation::checkMirrorScene() const {
+    const Settings& settings = st_.settings;
+    for (std::size_t c = 0; c < st_.clumpMass.size(); ++c)
+        if (st_.clumpMirrorCut[c] & ~static_cast<unsigned>(settings.mirrorPlanes))
+            throw InputError("engine", "clump " + std::to_string(c) + " mirrorCut", std::to_string(st_.clumpMirrorCut[c]),
+                             "a subset of the mirror planes (" + std::to_string(settings.mirrorPlanes) + ")");
+    // the model lies between its mirror planes: a sphere centre beyond one would meet itself twice
+    for (std::size_t s = 0; s < st_.radius.size(); ++s)
+        for (int bit = 0; bit < 6; ++bit) {
+            if (!(settings.mirrorPlanes & (1 << bit))) continue;
+            const int axis = bit % 3;
+            const double beyond = bit < 3 ? settings.mirrorLower[axis] - st_.position[s][axis]
+                                          : st_.position[s][axis] - settings.mirrorUpper[axis];
+            if (beyond > 0)
+                throw InputError("engine", "sphere " + std::to_string(s) + " position." + std::string(1, "xyz"[axis]),
+                                 formatNumber(st_.position[s][axis]),
+                                 std::string("the model's side of the ") + (bit < 3 ? "lower" : "upper") +
+                                     " mirror plane at " + formatNumber(settings.mirrorPlane(bit)));
+        }
+    // a bond across a plane would need its image on the other side: clusters are kept whole
+    // (the tools refuse a plane that cuts one), so there is nothing to check here
 }
 
 void Simulation::setTimeStep(double dt, bool allowAboveCritical) {

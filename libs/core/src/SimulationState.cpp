@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 
 namespace bdem::core {
 
@@ -25,6 +26,7 @@ const char* tableName(Table table) {
     case Table::WallRows: return "wall contact rows";
     case Table::WallContacts: return "wall contacts";
     case Table::Walls: return "walls";
+    case Table::MirrorPairs: return "mirror pairs";
     }
     return "?";
 }
@@ -43,6 +45,7 @@ std::size_t tableRows(const State& s, Table table) {
     case Table::WallRows: return s.prepared ? n + 1 : 0;
     case Table::WallContacts: return s.wallContactWall.size();
     case Table::Walls: return s.walls.size();
+    case Table::MirrorPairs: return s.mirrorI.size();
     }
     return 0;
 }
@@ -50,7 +53,8 @@ std::size_t tableRows(const State& s, Table table) {
 namespace {
 
 bool isNeighbourTable(Table t) {
-    return t == Table::PairRows || t == Table::Pairs || t == Table::WallRows || t == Table::WallContacts;
+    return t == Table::PairRows || t == Table::Pairs || t == Table::WallRows || t == Table::WallContacts ||
+           t == Table::MirrorPairs;
 }
 
 template <class T>
@@ -183,6 +187,18 @@ void checkStructure(const State& s, const std::string& source) {
                                           ": the partners of a sphere must be above it and in increasing order");
         if (s.wallStart[i + 1] < s.wallStart[i])
             failStructure(source, "table 'wall contact rows', row " + std::to_string(i + 1) + ": decreases");
+    }
+    for (std::size_t k = 0; k < s.mirrorI.size(); ++k) {
+        const bool ordered = s.mirrorI[k] <= s.mirrorJ[k] &&
+                             (k == 0 || std::tie(s.mirrorI[k - 1], s.mirrorJ[k - 1], s.mirrorImage[k - 1]) <
+                                            std::tie(s.mirrorI[k], s.mirrorJ[k], s.mirrorImage[k]));
+        if (!ordered)
+            failStructure(source, "table 'mirror pairs', row " + std::to_string(k) +
+                                      ": pairs must have mirrorI <= mirrorJ and come in increasing (i, j, image) order");
+        if (s.mirrorImage[k] == 0 || (s.mirrorImage[k] & ~static_cast<unsigned>(s.settings.mirrorPlanes)) != 0)
+            failStructure(source, "table 'mirror pairs', column 'mirrorImage', row " + std::to_string(k) + ": " +
+                                      std::to_string(s.mirrorImage[k]) + " is not a set of the run's mirror planes (" +
+                                      std::to_string(s.settings.mirrorPlanes) + ")");
     }
     for (std::size_t k = 0; k < s.wallContactWall.size(); ++k) {
         const Wall& wall = s.walls[s.wallContactWall[k]];
@@ -411,8 +427,13 @@ State keepSpheres(const State& in, const std::vector<bool>& keep) {
         out.pairStart.push_back(pairsKept);
         out.wallStart.push_back(wallContactsKept);
     }
+    std::vector<bool> keepMirror(in.mirrorI.size());
+    for (std::size_t k = 0; k < keepMirror.size(); ++k) keepMirror[k] = keep[in.mirrorI[k]] && keep[in.mirrorJ[k]];
     filterRows(out, Table::Pairs, keepPair);
     filterRows(out, Table::WallContacts, keepWallContact);
+    filterRows(out, Table::MirrorPairs, keepMirror);
+    for (std::int32_t& i : out.mirrorI) i = newIndex[i];
+    for (std::int32_t& j : out.mirrorJ) j = newIndex[j];
     for (std::int32_t& j : out.pairJ) j = newIndex[j];
     for (std::int32_t& b : out.pairBond)
         if (b >= 0) b = newBond[b];

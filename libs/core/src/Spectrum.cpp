@@ -5,6 +5,7 @@
 #include "bdem/core/Simulation.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 
@@ -43,6 +44,15 @@ SpectralStep Simulation::spectralTimeStep(int maxIterations, double tolerance) {
         for (int k = 0; k < 3; ++k)
             if (fixed[b] & (1u << k)) m.u[k] = 0;
         if (fixed[b] & FixRotation) m.theta.setZero();
+        if (b < n) return;
+        // a clump cut by mirror planes moves only as its symmetric body can (see integrateClumps)
+        const unsigned cut = st_.clumpMirrorCut[b - n], axes = (cut | (cut >> 3)) & 7u;
+        if (!axes) return;
+        for (int k = 0; k < 3; ++k)
+            if (axes & (1u << k)) m.u[k] = 0;
+        const double keep = std::popcount(axes) == 1 ? m.theta[std::countr_zero(axes)] : 0.0;
+        m.theta.setZero();
+        if (keep != 0) m.theta[std::countr_zero(axes)] = keep;
     };
     std::vector<Mat3> clumpInverseInertia(clumps), clumpInertia(clumps);
     for (std::size_t c = 0; c < clumps; ++c) {
@@ -76,8 +86,10 @@ SpectralStep Simulation::spectralTimeStep(int maxIterations, double tolerance) {
     // the linearised contacts: touching pairs and intact bonds (a bond acts stretched too), touching walls
     struct Spring {
         std::size_t bodyI, bodyJ; // bodyJ == bodies for a wall
-        Vec3 normal, armI, armJ;
+        Vec3 normal, armI, armJ;  // armJ: of j's image for a mirror pair
         double kn, ks;
+        Vec3 signJ = Vec3::Ones(); // a mirror pair sees j through R = diag(signJ), of determinant detJ
+        double detJ = 1;
     };
     std::vector<Spring> springs;
     for (std::size_t i = 0; i < n; ++i) {
@@ -101,20 +113,42 @@ SpectralStep Simulation::spectralTimeStep(int maxIterations, double tolerance) {
         }
     }
 
+    // Mirror pairs: j's image moves by R u_j and turns by det(R) R theta_j, and what it takes goes back
+    // to j through R. A sphere and its own image are one spring of which the model holds half: half the
+    // stiffness on both of its ends, which are the one body.
+    for (std::size_t k = 0; k < st_.mirrorI.size(); ++k) {
+        const std::size_t i = static_cast<std::size_t>(st_.mirrorI[k]), j = static_cast<std::size_t>(st_.mirrorJ[k]);
+        const MirrorImage image(st_.settings, st_.mirrorImage[k]);
+        const Vec3 d = nearestImage(image.point(st_.position[j]) - st_.position[i]);
+        const double dist = d.norm();
+        const double overlap = st_.radius[i] + st_.radius[j] - dist;
+        if (!(overlap > 0) || !(dist > 0)) continue;
+        const Vec3 nrm = d / dist;
+        const ContactLaw& law = pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount + st_.material[j]];
+        const double ai = st_.radius[i] - 0.5 * overlap, aj = st_.radius[j] - 0.5 * overlap;
+        const double share = i == j ? 0.5 : 1.0;
+        Spring spring{bodyOf(i), bodyOf(j), nrm, arm(i, ai * nrm), image.vector(arm(j, aj * image.vector(-nrm))),
+                      share * law.kn, share * law.ks};
+        spring.signJ = image.sign;
+        spring.detJ = image.det;
+        springs.push_back(spring);
+    }
+
     // K x: each spring's force from the relative displacement of its contact point, on both bodies
     std::vector<Motion> x(bodies), y(bodies);
     auto applyStiffness = [&] {
         std::fill(y.begin(), y.end(), Motion{});
         for (const Spring& s : springs) {
             Vec3 delta = -(x[s.bodyI].u + x[s.bodyI].theta.cross(s.armI));
-            if (s.bodyJ < bodies) delta += x[s.bodyJ].u + x[s.bodyJ].theta.cross(s.armJ);
+            if (s.bodyJ < bodies)
+                delta += s.signJ.cwiseProduct(x[s.bodyJ].u) + (s.detJ * s.signJ.cwiseProduct(x[s.bodyJ].theta)).cross(s.armJ);
             const double normal = delta.dot(s.normal);
             const Vec3 force = s.kn * normal * s.normal + s.ks * (delta - normal * s.normal);
             y[s.bodyI].u -= force;
             y[s.bodyI].theta -= s.armI.cross(force);
             if (s.bodyJ < bodies) {
-                y[s.bodyJ].u += force;
-                y[s.bodyJ].theta += s.armJ.cross(force);
+                y[s.bodyJ].u += s.signJ.cwiseProduct(force);
+                y[s.bodyJ].theta += s.detJ * s.signJ.cwiseProduct(s.armJ.cross(force));
             }
         }
         for (std::size_t b = 0; b < bodies; ++b) mask(b, y[b]);

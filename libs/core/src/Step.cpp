@@ -10,6 +10,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace bdem::core {
@@ -223,6 +224,67 @@ void Simulation::computePairForces() {
     }
 }
 
+template <bool kDashpot, bool kEnergy>
+void Simulation::computeMirrorForces() {
+    // Pair (i, image of j): i takes the force f, and j the mirror of what the image takes, -R f (the
+    // full scene's pair (image of i, j) is this one's mirror). A sphere and its own image are one
+    // contact across the plane, of which the model holds half: its energy and losses count half.
+    const std::size_t materialCount = st_.materials.size();
+    const double dt = st_.timeStep;
+    const double maxOverlap = st_.settings.maxOverlapRatio;
+    OverlapAlarm& alarm = alarms_.front();
+    for (std::size_t k = 0; k < st_.mirrorI.size(); ++k) {
+        const std::int32_t i = st_.mirrorI[k], j = st_.mirrorJ[k];
+        const MirrorImage image(st_.settings, st_.mirrorImage[k]);
+        const bool self = i == j;
+        const double share = self ? 0.5 : 1.0;
+        const Vec3 xi = st_.position[i], vi = st_.velocity[i], wi = st_.spin[i];
+        const Vec3 vj = image.vector(st_.velocity[j]), wj = image.pseudoVector(st_.spin[j]);
+        const Vec3 d = nearestImage(image.point(st_.position[j]) - xi);
+        const double ri = st_.radius[i], rj = st_.radius[j];
+        const double reach = ri + rj;
+        const double dist2 = d.squaredNorm();
+        const ContactLaw& law = pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount + st_.material[j]];
+        Vec3& shear = st_.mirrorShear[k];
+        EnergyTally tally;
+        if (dist2 >= reach * reach) {
+            if (st_.mirrorTouching[k]) {
+                if constexpr (kEnergy) st_.accFriction[i] += share * contact::shearSpringEnergy(shear, law.ks);
+                st_.mirrorTouching[k] = 0;
+                shear.setZero();
+                st_.mirrorForce[k].setZero();
+            }
+            continue;
+        }
+        st_.mirrorTouching[k] = 1;
+        const double dist = std::sqrt(dist2);
+        const Vec3 nrm = d * (1.0 / dist);
+        const double overlap = reach - dist;
+        if (overlap > maxOverlap * std::min(ri, rj) && overlap / std::min(ri, rj) > alarm.ratio)
+            alarm = OverlapAlarm{i, j, overlap / std::min(ri, rj)};
+        const double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
+        const Vec3 vRel = (vj - wj.cross(aj * nrm)) - (vi + wi.cross(ai * nrm));
+        const double spin = 0.5 * (wi + wj).dot(nrm);
+        const double rootEffectiveMass =
+            kDashpot ? std::sqrt(st_.mass[i] * st_.mass[j] / (st_.mass[i] + st_.mass[j])) : 0.0;
+        Vec3 shearTotal;
+        const Vec3 f = slidingContact<kDashpot, kEnergy>(nrm, overlap, vRel, spin, law, rootEffectiveMass, dt, shear,
+                                                          shearTotal, tally);
+        const Vec3 moment = nrm.cross(shearTotal);
+        st_.force[i] += f;
+        contact::addScaled(st_.torque[i], ai, moment);
+        if (!self) {
+            st_.force[j] -= image.vector(f);
+            st_.torque[j] += image.pseudoVector(aj * moment);
+        }
+        st_.mirrorForce[k] = f;
+        if constexpr (kEnergy) {
+            st_.accFriction[i] += share * tally.friction;
+            st_.accDashpot[i] += share * tally.dashpot;
+        }
+    }
+}
+
 void Simulation::gatherAndIntegrate(bool keepPrevious) {
     const double dt = st_.timeStep;
     const double alpha = st_.settings.localDamping;
@@ -349,7 +411,26 @@ void Simulation::integrateClumps(bool keepPrevious) {
         if (dofs & FixRotation) prescribedWork -= st_.clumpTorque[c].dot(w);
         Quat q = st_.clumpOrientation[c];
         Vec3 wNew = w;
-        if (dofs & FixRotation) {
+        const unsigned cutPlanes = st_.clumpMirrorCut[c];
+        const unsigned cutAxes = (cutPlanes | (cutPlanes >> 3)) & 7u;
+        for (int k = 0; k < 3; ++k)
+            if (cutAxes & (1u << k)) vNew[k] = 0; // the body is symmetric about the plane: it stays on it
+        if (cutAxes && !(dofs & FixRotation)) {
+            // Of the symmetric body's rotations only the one about a single cut plane's normal is left;
+            // about a fixed axis the rotation is planar: I_aa dw/dt = t_a, exactly integrated in angle.
+            wNew.setZero();
+            if (std::popcount(cutAxes) == 1) {
+                const int axis = std::countr_zero(cutAxes);
+                const Mat3 rotation = q.toRotationMatrix();
+                const Mat3 inertia = rotation * (clumpScale(c) * st_.clumpInertia[c]).asDiagonal() * rotation.transpose();
+                wNew[axis] = w[axis] + dt * (t[axis] + dampingTorque[axis]) / inertia(axis, axis);
+                const double angle = wNew[axis] * dt;
+                if (angle != 0) q = (Quat(Eigen::AngleAxisd(angle, Vec3::Unit(axis))) * q).normalized();
+                st_.clumpAngularMomentum[c] = inertia * wNew;
+            } else {
+                st_.clumpAngularMomentum[c].setZero();
+            }
+        } else if (dofs & FixRotation) {
             // Kinematic rotation at the prescribed angular velocity.
             const double angle = w.norm() * dt;
             if (angle > 0) q = (Quat(Eigen::AngleAxisd(angle, w.normalized())) * q).normalized();
@@ -456,6 +537,10 @@ void Simulation::step(std::int64_t count) {
         &Simulation::computePairForces<true, false, false>,  &Simulation::computePairForces<true, false, true>,
         &Simulation::computePairForces<true, true, false>,   &Simulation::computePairForces<true, true, true>};
     const Kernel kernel = kernels[(bonds ? 4 : 0) + (dashpot ? 2 : 0) + (energyOn ? 1 : 0)];
+    static constexpr Kernel mirrorKernels[4] = {
+        &Simulation::computeMirrorForces<false, false>, &Simulation::computeMirrorForces<false, true>,
+        &Simulation::computeMirrorForces<true, false>, &Simulation::computeMirrorForces<true, true>};
+    const Kernel mirrorKernel = st_.settings.mirrored() ? mirrorKernels[(dashpot ? 2 : 0) + (energyOn ? 1 : 0)] : nullptr;
     for (std::int64_t k = 0; k < count; ++k) {
         if (st_.rebuildPending) {
             buildNeighbours();
@@ -465,6 +550,7 @@ void Simulation::step(std::int64_t count) {
         for (const auto& [clump, load] : clumpLoads_)
             load(st_.time, st_.clumpPosition[clump], st_.clumpOrientation[clump], st_.clumpExternalForce[clump], st_.clumpExternalTorque[clump]);
         (this->*kernel)();
+        if (mirrorKernel) (this->*mirrorKernel)();
         const bool keepPrevious = energyOn && (k + 1 == count || (st_.steps + 1) % st_.settings.guardInterval == 0);
         gatherAndIntegrate(keepPrevious);
         integrateClumps(keepPrevious);

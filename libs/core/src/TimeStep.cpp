@@ -165,6 +165,27 @@ void Simulation::bodyEigenBounds(std::vector<double>& sphereSum, std::vector<dou
             addTo(i, lambda(law, side(i, point, nrm, st_.radius[i]), Side{}));
         }
     }
+    // a mirror pair is a contact of i with j's image: j's side is its own, seen through the mirror (the
+    // bound takes no account of direction). A sphere and its own image move oppositely: the pair's two
+    // sides are both the sphere's, and it counts once.
+    for (std::size_t k = 0; k < st_.mirrorI.size(); ++k) {
+        const std::size_t i = static_cast<std::size_t>(st_.mirrorI[k]), j = static_cast<std::size_t>(st_.mirrorJ[k]);
+        const MirrorImage image(st_.settings, st_.mirrorImage[k]);
+        const Vec3 d = nearestImage(image.point(st_.position[j]) - st_.position[i]);
+        const double dist = d.norm();
+        if (openOnly && dist < st_.radius[i] + st_.radius[j]) continue;
+        const Vec3 nrm = dist > 0 ? Vec3(d / dist) : Vec3::UnitZ();
+        const double overlap = std::max(0.0, st_.radius[i] + st_.radius[j] - dist);
+        const double ai = st_.radius[i] - 0.5 * overlap, aj = st_.radius[j] - 0.5 * overlap;
+        const Vec3 point = st_.position[i] + ai * nrm;
+        // the contact point and normal as j sees them: its image's, mirrored back
+        const Vec3 normalOfJ = image.vector(-nrm);
+        const Vec3 pointOfJ = st_.position[j] + aj * normalOfJ;
+        const ContactLaw& law = pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount + st_.material[j]];
+        const double value = lambda(law, side(i, point, nrm, ai), side(j, pointOfJ, normalOfJ, aj));
+        addTo(i, value);
+        if (j != i) addTo(j, value);
+    }
 }
 
 } // namespace bdem::core

@@ -21,9 +21,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-core::State everyFeatureState(int steps = 2000) {
+core::State everyFeatureState(int steps = 2000, bool mirrored = false) {
     core::Simulation sim;
-    buildEveryFeatureScene(sim, 1);
+    const int clump = buildEveryFeatureScene(sim, 1);
+    if (mirrored) {
+        // a mirror plane just behind the first layer of spheres: they meet their images
+        core::Settings settings = sim.settings();
+        settings.mirrorPlanes = 1;
+        settings.mirrorLower = Vec3(0.0, 0, 0);
+        sim.setSettings(settings);
+        sim.setClumpMirrorCut(clump, 1);
+    }
     sim.setAutomaticTimeStep(0.5);
     sim.setWallServo(5, Vec3(0, 0, -1), 0.5, 1e-3, 0.05);
     sim.step(steps);
@@ -94,6 +102,33 @@ TEST(StateTables, EveryDeclaredColumnRoundTripsThroughTheStateFiles) {
     caseio::writeState(dir.root / "s", a);
     const core::State b = caseio::readState(dir.root / "s");
     expectSameColumns(a, b);
+}
+
+TEST(StateTables, TheMirrorTablesRoundTripThroughTheStateFilesAndTheEngine) {
+    TempDir dir("bdemMirrorTables");
+    const core::State a = everyFeatureState(2000, true);
+    ASSERT_FALSE(a.mirrorI.empty());
+    core::State scrambled = a;
+    scramble(scrambled, 8);
+    caseio::writeState(dir.root / "s", scrambled);
+    expectSameColumns(scrambled, caseio::readState(dir.root / "s"));
+    core::Simulation sim;
+    sim.loadState(a);
+    expectSameColumns(a, sim.saveState());
+    // a mirror pair out of order, or through a plane the run does not have, is refused by name
+    core::State unordered = a;
+    std::swap(unordered.mirrorI.front(), unordered.mirrorJ.front());
+    if (unordered.mirrorI.front() != unordered.mirrorJ.front()) {
+        EXPECT_THROW(core::validateState(unordered), InputError);
+    }
+    core::State foreign = a;
+    foreign.mirrorImage.front() = 2;
+    try {
+        core::validateState(foreign);
+        ADD_FAILURE() << "a mirror pair through a plane the run does not have was accepted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("mirror pairs"), std::string::npos) << e.what();
+    }
 }
 
 TEST(StateTables, EveryDeclaredColumnRoundTripsThroughTheEngine) {

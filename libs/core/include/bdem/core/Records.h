@@ -109,6 +109,36 @@ struct Settings {
         return d;
     }
     StepLimit stepLimit = StepLimit::Bound;
+    /// Mirror planes (symmetry boundaries), one bit per plane: bit a (0 x, 1 y, 2 z) is a lower plane
+    /// at x_a = mirrorLower[a], bit 3 + a an upper plane at x_a = mirrorUpper[a]. The model lies between
+    /// them and stands for the scene mirrored across each: a sphere near a plane meets the images of the
+    /// spheres there (see doc/engine.md, "Mirror planes"). Not along the periodic axis.
+    int mirrorPlanes = 0;
+    Vec3 mirrorLower = Vec3::Zero(), mirrorUpper = Vec3::Zero(); ///< [m]
+    bool mirrored() const { return mirrorPlanes != 0; }
+    /// The position of plane bit b (0..5).
+    double mirrorPlane(int bit) const { return bit < 3 ? mirrorLower[bit] : mirrorUpper[bit - 3]; }
+};
+
+/// The image of the model through a set of mirror planes (a mask of Settings::mirrorPlanes bits, at
+/// most one per axis): x -> R x + c with R diagonal (+-1). Velocities map by R, angular velocities and
+/// torques (pseudo-vectors) by det(R) R.
+struct MirrorImage {
+    Vec3 sign = Vec3::Ones(), offset = Vec3::Zero();
+    double det = 1;
+    MirrorImage() = default;
+    MirrorImage(const Settings& settings, unsigned mask) {
+        for (int bit = 0; bit < 6; ++bit)
+            if (mask & (1u << bit)) {
+                const int axis = bit % 3;
+                sign[axis] = -1;
+                offset[axis] = 2.0 * settings.mirrorPlane(bit);
+                det = -det;
+            }
+    }
+    Vec3 point(const Vec3& x) const { return sign.cwiseProduct(x) + offset; }
+    Vec3 vector(const Vec3& v) const { return sign.cwiseProduct(v); }
+    Vec3 pseudoVector(const Vec3& w) const { return det * sign.cwiseProduct(w); }
 };
 
 } // namespace bdem::core

@@ -45,8 +45,10 @@ struct EnergyLedger {
 struct ContactStatistics {
     std::size_t sphereContacts = 0; ///< touching sphere-sphere pairs (bonded included)
     std::size_t wallContacts = 0;
+    std::size_t mirrorContacts = 0; ///< touching pairs of a sphere and a mirror image (its own included)
     std::size_t intactBonds = 0;
-    double meanForce = 0; ///< mean |force| over all touching contacts [N]
+    /// mean |force| over all touching contacts, a sphere's with its own mirror image counting half [N]
+    double meanForce = 0;
     double maxForce = 0;
 };
 
@@ -127,6 +129,11 @@ public:
     void setSphereDofs(int sphere, unsigned fixedMask);
     void setClumpVelocity(int clump, const Vec3& velocity, const Vec3& angularVelocity);
     void setClumpDofs(int clump, unsigned fixedMask);
+    /// Declare clump c the kept part of a body that the mirror planes `planes` (Settings::mirrorPlanes
+    /// bits) cut: it meets no image of itself through them, and moves only as the symmetric body can
+    /// (no translation along a cut plane's normal; rotation only about that normal when one plane cuts
+    /// it, none when two or more do). Its mass and inertia are its own (the part's).
+    void setClumpMirrorCut(int clump, unsigned planes);
     /// Constant external force and torque (about the centroid) on a clump until changed.
     void setClumpExternalLoad(int clump, const Vec3& force, const Vec3& torque);
     /// A load that follows time and the clump's pose: called at the start of every step with the time
@@ -144,6 +151,8 @@ public:
     // ---- state access --------------------------------------------------------------------------------
     std::size_t sphereCount() const { return st_.radius.size(); }
     std::size_t clumpCount() const { return st_.clumpMass.size(); }
+    /// Candidate pairs of a sphere with a mirror image (including its own) in the neighbour list.
+    std::size_t mirrorPairCount() const { return st_.mirrorI.size(); }
     double time() const { return st_.time; }
     std::int64_t stepCount() const { return st_.steps; }
 
@@ -226,6 +235,7 @@ private:
     };
 
     void ensureReady();
+    void checkMirrorScene() const;
     /// Per body, the sum over its contacts and bonds of the bound on each one's largest eigenvalue.
     /// Which contacts bodyEigenBounds takes, and how: every candidate summed (the bound), or of the
     /// candidates that neither touch nor are bonded only the largest per body (the spectral step's margin).
@@ -254,6 +264,13 @@ private:
         return d;
     }
     bool needsRebuild() const;
+    /// The mirror pairs for the grid of buildNeighbours, merged with the old ones to carry history.
+    template <class CellsNear>
+    void buildMirrorPairs(CellsNear&& cellsNear, double rMax);
+    /// Forces of the mirror pairs, added to the spheres' force and torque before the gather (serial,
+    /// in pair order: the pairs lie in a thin layer by the planes).
+    template <bool kDashpot, bool kEnergy>
+    void computeMirrorForces();
     template <bool kBonds, bool kDashpot, bool kEnergy>
     void computePairForces();
     void gatherAndIntegrate(bool keepPrevious);

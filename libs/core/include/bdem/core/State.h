@@ -30,7 +30,8 @@ enum class Table : std::uint8_t {
     Pairs,        ///< candidate pairs (i < j) with their history
     WallRows,     ///< CSR row starts of the wall contacts: spheres + 1 rows when prepared, else none
     WallContacts, ///< sphere-wall candidates with their history
-    Walls         ///< planes and meshes (facets are nested in the wall record)
+    Walls,        ///< planes and meshes (facets are nested in the wall record)
+    MirrorPairs   ///< pairs of a sphere and the image of one through mirror planes, with their history
 };
 const char* tableName(Table table);
 
@@ -111,6 +112,9 @@ struct State {
     std::vector<double> clumpMass;
     std::vector<std::uint8_t> clumpDofs;
     std::vector<std::int32_t> clumpBegin, clumpEnd;
+    /// The mirror planes that cut the clump (Settings::mirrorPlanes bits): the clump is the kept part of
+    /// a body that the plane halves, and moves only as the symmetric body can.
+    std::vector<std::uint8_t> clumpMirrorCut;
 
     // ---- bonds ----------------------------------------------------------------------------------------
     std::vector<Bond> bonds;
@@ -124,6 +128,11 @@ struct State {
     // ---- wall contacts (CSR by sphere) ---------------------------------------------------------------------
     std::vector<std::int32_t> wallStart, wallContactWall, wallContactFacet;
     std::vector<Vec3> wallContactShear, wallContactForce;
+
+    // ---- mirror pairs (i <= j; image: the mirror planes j is seen through), sorted by (i, j, image) ------
+    std::vector<std::int32_t> mirrorI, mirrorJ, mirrorTouching;
+    std::vector<std::uint8_t> mirrorImage;
+    std::vector<Vec3> mirrorShear, mirrorForce;
 
     // ---- energy ledger --------------------------------------------------------------------------------
     bool energyStarted = false;
@@ -179,6 +188,9 @@ void forEachColumn(State& s, Visit&& visit) {
     visit(Value<double>{{"settingPeriodicOrigin", T::Run, "m"}, g.periodicOrigin});
     visit(Value<double>{{"settingPeriodicLength", T::Run, "m", C::NonNegative}, g.periodicLength});
     visit(Value<StepLimit>{{"settingStepLimit", T::Run, "-", C::AtMost, {}, {}, 1}, g.stepLimit});
+    visit(Value<int>{{"settingMirrorPlanes", T::Run, "-", C::AtMost, {}, {}, 63}, g.mirrorPlanes});
+    visit(Value<Vec3>{{"settingMirrorLower", T::Run, "m"}, g.mirrorLower});
+    visit(Value<Vec3>{{"settingMirrorUpper", T::Run, "m"}, g.mirrorUpper});
 
     // materials
     using M = Material;
@@ -236,6 +248,7 @@ void forEachColumn(State& s, Visit&& visit) {
     visit(Column<std::uint8_t>{{"dofs", T::Clumps, "-", C::AtMost, {}, {}, FixAll}, s.clumpDofs});
     visit(Column<std::int32_t>{{"firstMember", T::Clumps, "-", C::IndexOf, {}, T::Spheres}, s.clumpBegin});
     visit(Column<std::int32_t>{{"endMember", T::Clumps, "-", C::Any}, s.clumpEnd}); // checked with firstMember
+    visit(Column<std::uint8_t>{{"mirrorCut", T::Clumps, "-", C::AtMost, {}, {}, 63}, s.clumpMirrorCut});
     visit(Column<double>{{"energyDamping", T::Clumps, "J"}, s.clumpDampingAcc});
     visit(Column<double>{{"energyWork", T::Clumps, "J"}, s.clumpWorkAcc});
     visit(Column<Vec3>{{"previousPosition", T::Clumps, "m", C::Finite, optional}, s.clumpPreviousPosition});
@@ -290,6 +303,14 @@ void forEachColumn(State& s, Visit&& visit) {
     visit(Column<std::int32_t>{{"wallContactFacet", T::WallContacts, "-", C::Any}, s.wallContactFacet});
     visit(Column<Vec3>{{"wallContactShear", T::WallContacts, "N"}, s.wallContactShear});
     visit(Column<Vec3>{{"wallContactForce", T::WallContacts, "N"}, s.wallContactForce});
+
+    // mirror pairs
+    visit(Column<std::int32_t>{{"mirrorI", T::MirrorPairs, "-", C::IndexOf, {}, T::Spheres}, s.mirrorI});
+    visit(Column<std::int32_t>{{"mirrorJ", T::MirrorPairs, "-", C::IndexOf, {}, T::Spheres}, s.mirrorJ});
+    visit(Column<std::uint8_t>{{"mirrorImage", T::MirrorPairs, "-", C::AtMost, {}, {}, 63}, s.mirrorImage});
+    visit(Column<Vec3>{{"mirrorShear", T::MirrorPairs, "N"}, s.mirrorShear});
+    visit(Column<Vec3>{{"mirrorForce", T::MirrorPairs, "N"}, s.mirrorForce});
+    visit(Column<std::int32_t>{{"mirrorTouching", T::MirrorPairs, "-", C::AtMost, {}, {}, 1}, s.mirrorTouching});
 
     // walls (their facets are nested; the state file flattens them beside this table)
     using W = Wall;
@@ -381,6 +402,14 @@ void validateState(const State& state, const std::string& source = "state");
 /// are an error); bonds, contacts and breaks that touch a dropped sphere go, indices are renumbered and
 /// the contact history of what stays is kept.
 State keepSpheres(const State& state, const std::vector<bool>& keep);
+
+/// The full scene that a model bounded by mirror planes (Settings::mirrorPlanes) stands for: every
+/// sphere, clump, bond, break, wall and contact with its history copied through each combination of the
+/// planes; the parts of a clump that planes cut (clumpMirrorCut) joined into one body; two planes on one
+/// axis turned into a periodic axis of twice their distance. Copy k of particle group g is group
+/// g + k (max group + 1); a cut body keeps its group. The energy ledger starts afresh. A state without
+/// mirror planes comes back unchanged.
+State mirroredToFull(const State& model);
 
 /// Keep the clumps where keep[c] is true (every clump column; the spheres' clump index is renumbered,
 /// members of dropped clumps become free spheres with clump -1).
