@@ -46,7 +46,12 @@ const Schema& bedSectionSchema() {
             .choice("section.ends", "walls", {"walls", "periodic"},
                     "the model's ends along the track: walls, a bay boxed in by two end walls; periodic, the bay "
                     "repeats every section.modelLength (a track with a sleeper every modelLength). packBed "
-                    "applies it, the later tools run with the bed's");
+                    "applies it, the later tools run with the bed's")
+            .choice("section.symmetry", "none", {"none", "centreline"},
+                    "none: the whole cross-section; centreline: only the half x >= 0, with a mirror plane at the "
+                    "track centreline x = 0 that stands for the other half (the support cases and the cyclic load "
+                    "are symmetric about it); pushLateral, which is not, runs on the whole scene rebuilt from the "
+                    "half. Forces, masses and counts the tools report are the half model's");
         return s;
     }();
     return schema;
@@ -83,6 +88,7 @@ geometry::BedSectionSize readBedSection(const Dictionary& d) {
     s.shoulderStart = d.real("section.shoulderStart");
     s.modelLength = d.real("section.modelLength");
     s.periodicEnds = d.choice<bool>("section.ends", {{"walls", false}, {"periodic", true}});
+    s.mirrorCentreline = d.choice<bool>("section.symmetry", {{"none", false}, {"centreline", true}});
     return s;
 }
 

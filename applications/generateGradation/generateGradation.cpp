@@ -116,7 +116,9 @@ void generate(tool::Context& ctx) {
 
     const double volume = dict.choice<bool>("amount.basis", {{"solidVolume", true}, {"bedSection", false}})
                               ? dict.real("amount.solidVolume")
-                              : 2 * section.halfWidthAtFormation() * section.size().thickness *
+                              // a half model (section.symmetry = centreline) is packed on half the width
+                              : (section.size().mirrorCentreline ? 1.0 : 2.0) * section.halfWidthAtFormation() *
+                                    section.size().thickness *
                                     section.size().modelLength * (1 - dict.real("amount.porosity")) *
                                     dict.real("amount.overfill");
     Log::instance().line("drawing " + formatNumber(volume) + " m^3 of solid ballast (" +

@@ -89,8 +89,10 @@ void writeReport(const std::filesystem::path& folder, const ballast::LateralResu
 void push(tool::Context& ctx) {
     const ballast::LateralSettings settings = readSettings(ctx);
     caseio::StateExtras extras;
-    const core::State input = ctx.readInputState(&extras);
-    const ballast::SleeperRecord sleeper = ballast::loadSleeper(extras.numbers, "stages/" + ctx.inputStage());
+    // the push along the sleeper breaks the centreline's symmetry: a half model goes on as the whole scene
+    const core::State stored = ctx.readInputState(&extras);
+    const auto [input, sleeper] = ballast::wholeScene(stored, ballast::loadSleeper(extras.numbers, "stages/" + ctx.inputStage()));
+    ballast::storeSleeper(sleeper, extras.numbers);
 
     caseio::StageWriter stage(ctx.caseDirectory(), "pushLateral", ctx.overwrite());
     const ballast::LateralResult result = ballast::pushLateral(input, sleeper, settings);

@@ -45,3 +45,6 @@ set_tests_properties(apps.sleeperPaths PROPERTIES LABELS apps TIMEOUT 900 FIXTUR
 
 add_test(NAME apps.periodicBay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/periodicBay.sh ${PROJECT_BINARY_DIR}/bin)
 set_tests_properties(apps.periodicBay PROPERTIES LABELS apps TIMEOUT 900 PROCESSORS 2)
+
+add_test(NAME apps.mirrorHalf COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mirrorHalf.sh ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(apps.mirrorHalf PROPERTIES LABELS apps TIMEOUT 900 PROCESSORS 2)

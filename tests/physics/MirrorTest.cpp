@@ -247,16 +247,18 @@ TEST(Mirror, TheHalfSleeperCarriesHalfTheLoad) {
             sim.addSphere(Vec3(x, 0, r), r, m);
             if (!model) sim.addSphere(Vec3(-x, 0, r), r, m);
         }
+        // the bar's spheres a quarter spacing out from the row's: the contacts lean, and push the half bar
+        // along x, which the plane holds
         std::vector<Vec3> members;
         for (int i = 0; i < 6; ++i) {
-            const double x = 0.0052 + 0.0104 * i;
-            members.emplace_back(x, 0, 3 * r);
-            if (!model) members.emplace_back(-x, 0, 3 * r);
+            const double x = 0.0078 + 0.0104 * i;
+            members.emplace_back(x, 0, 2.8 * r);
+            if (!model) members.emplace_back(-x, 0, 2.8 * r);
         }
         std::vector<Vec3> whole;
         for (int i = 0; i < 6; ++i) {
-            whole.emplace_back(0.0052 + 0.0104 * i, 0, 3 * r);
-            whole.emplace_back(-0.0052 - 0.0104 * i, 0, 3 * r);
+            whole.emplace_back(0.0078 + 0.0104 * i, 0, 2.8 * r);
+            whole.emplace_back(-0.0078 - 0.0104 * i, 0, 2.8 * r);
         }
         core::MassProperties props = core::sphereUnionMassProperties(whole, std::vector<double>(whole.size(), r), 2600.0);
         const double load = 2.0; // [N] on the whole bar
@@ -281,6 +283,11 @@ TEST(Mirror, TheHalfSleeperCarriesHalfTheLoad) {
     EXPECT_NEAR(fullReaction, expectedFull, 0.01 * expectedFull) << "the bar is not at rest";
     EXPECT_NEAR(modelReaction, expectedModel, 0.01 * expectedModel);
     EXPECT_EQ(model.clumpVelocity(cm).x(), 0.0);
+    // the plane holds the half bar across it: that is no imbalance, so both are at rest by the ratio
+    std::printf("unbalanced-force ratio: half model %.3g, full %.3g\n", model.unbalancedForceRatio(),
+                full.unbalancedForceRatio());
+    EXPECT_LT(model.unbalancedForceRatio(), 1e-3);
+    EXPECT_LT(model.particleUnbalancedForceRatio(), 1e-3);
 }
 
 TEST(Mirror, AContactWithItsOwnImageSetsTheSpectralStepOfTheTwinPair) {

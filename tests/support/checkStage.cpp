@@ -3,11 +3,14 @@
 // Prints "spheres N bonds M clumps C walls W" and exits 0, or explains the problem and exits 1.
 // checkStage STAGE_DIR --print-weight: prints the weight of everything in the state [N].
 // checkStage STAGE_DIR --print-scene: prints "periodicAxis A period L stepLimit S walls W crossing P", where P
-// counts the touching pairs whose spheres lie on the two sides of a periodic boundary.
+// counts the touching pairs whose spheres lie on the two sides of a periodic boundary, then
+// " mirrorPlanes M mirrorContacts K cutClumps C minX X": the mirror planes, the touching pairs with an
+// image, the clumps a plane cuts and the least sphere x (a half model has nothing below its plane).
 #include "bdem/base/Error.h"
 #include "bdem/caseio/StateFile.h"
 #include "bdem/core/Simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
@@ -46,7 +49,14 @@ int main(int argc, char** argv) {
                     }
             std::cout << "periodicAxis " << g.periodicAxis << " period " << g.periodicLength << " stepLimit "
                       << (g.stepLimit == bdem::core::StepLimit::Spectral ? "spectral" : "bound") << " walls "
-                      << state.walls.size() << " crossing " << crossing << "\n";
+                      << state.walls.size() << " crossing " << crossing;
+            std::size_t mirrorContacts = 0, cutClumps = 0;
+            for (std::int32_t t : state.mirrorTouching) mirrorContacts += t != 0;
+            for (std::uint8_t c : state.clumpMirrorCut) cutClumps += c != 0;
+            double minX = INFINITY;
+            for (const auto& x : state.position) minX = std::min(minX, x.x());
+            std::cout << " mirrorPlanes " << g.mirrorPlanes << " mirrorContacts " << mirrorContacts << " cutClumps " << cutClumps
+                      << " minX " << minX << "\n";
             return 0;
         }
         for (std::size_t k = 0; k < state.radius.size(); ++k)

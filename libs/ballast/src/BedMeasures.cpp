@@ -7,6 +7,7 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <tuple>
 #include <unordered_map>
 
 namespace bdem::ballast {
@@ -41,7 +42,9 @@ BedMeasures measureBed(const core::State& s, const geometry::Polygon& section, d
         }
     }
     m.meanSieveSize = massSum > 0 ? sizeSum / massSum : 0.0;
-    m.sectionPorosity = 1.0 - inside / (section.area() * modelLength);
+    // a model mirrored at the centreline holds the half x >= 0 of the section
+    const double share = s.settings.mirrored() ? 0.5 : 1.0;
+    m.sectionPorosity = 1.0 - inside / (share * section.area() * modelLength);
 
     // coordination from touching pairs of different clusters
     std::set<std::pair<int, int>> particlePairs;
@@ -54,8 +57,21 @@ BedMeasures measureBed(const core::State& s, const geometry::Polygon& section, d
                 ++sphereContacts;
                 particlePairs.insert(std::minmax(s.group[i], s.group[j]));
             }
-    m.coordination = m.clusters ? 2.0 * static_cast<double>(particlePairs.size()) / static_cast<double>(m.clusters) : 0.0;
-    m.sphereCoordination = n ? 2.0 * static_cast<double>(sphereContacts) / static_cast<double>(n) : 0.0;
+    double particleEnds = 2.0 * static_cast<double>(particlePairs.size());
+    double sphereEnds = 2.0 * static_cast<double>(sphereContacts);
+    // A mirrored model's particles also touch the images of particles (their own included): a contact
+    // with another particle's image is one for each of the two (the full scene has its mirror), one with
+    // the own image is one for the particle.
+    std::set<std::tuple<int, int, int>> imagePairs;
+    for (std::size_t k = 0; k < s.mirrorI.size(); ++k) {
+        if (!s.mirrorTouching[k]) continue;
+        const int a = s.group[s.mirrorI[k]], b = s.group[s.mirrorJ[k]];
+        imagePairs.insert({std::min(a, b), std::max(a, b), s.mirrorImage[k]});
+        sphereEnds += s.mirrorI[k] == s.mirrorJ[k] ? 1.0 : 2.0;
+    }
+    for (const auto& [a, b, image] : imagePairs) particleEnds += a == b ? 1.0 : 2.0;
+    m.coordination = m.clusters ? particleEnds / static_cast<double>(m.clusters) : 0.0;
+    m.sphereCoordination = n ? sphereEnds / static_cast<double>(n) : 0.0;
 
     // porosity sampled in the core: points at least one mean size from the section's boundary and the ends
     const double margin = std::max(m.meanSieveSize, 1e-9);
@@ -83,9 +99,10 @@ BedMeasures measureBed(const core::State& s, const geometry::Polygon& section, d
         std::size_t hits = 0;
         const std::size_t wanted = 200000;
         for (std::size_t tries = 0; m.coreSamples < wanted && tries < 50 * wanted; ++tries) {
-            const Vec3 x(rng.uniform(xMin, xMax), rng.uniform(margin, modelLength - margin), rng.uniform(zMin, zMax));
+            Vec3 x(rng.uniform(xMin, xMax), rng.uniform(margin, modelLength - margin), rng.uniform(zMin, zMax));
             const geometry::Vec2 p(x.x(), x.z());
             if (!section.contains(p) || section.distanceToBoundary(p) < margin) continue;
+            if (share < 1.0) x.x() = std::abs(x.x()); // the half x < 0 is the mirror image of the model
             ++m.coreSamples;
             bool solid = false;
             for (int dz = -1; dz <= 1 && !solid; ++dz)
@@ -119,12 +136,15 @@ std::vector<ProfilePoint> surfaceProfile(const core::State& s, const geometry::P
         profile[b].x = xMin + (b + 0.5) * width;
         profile[b].target = section.verticalExtent(profile[b].x).second;
     }
-    for (std::size_t k = 0; k < s.radius.size(); ++k) {
-        const int b = static_cast<int>(std::floor((s.position[k].x() - xMin) / width));
-        if (b < 0 || b >= bins) continue;
-        const double top = s.position[k].z() + s.radius[k];
-        if (std::isnan(profile[b].surface) || top > profile[b].surface) profile[b].surface = top;
-    }
+    for (std::size_t k = 0; k < s.radius.size(); ++k)
+        for (double side : {1.0, -1.0}) {
+            // a model mirrored at the centreline stands for its mirror image at x < 0 too
+            if (side < 0 && !s.settings.mirrored()) break;
+            const int b = static_cast<int>(std::floor((side * s.position[k].x() - xMin) / width));
+            if (b < 0 || b >= bins) continue;
+            const double top = s.position[k].z() + s.radius[k];
+            if (std::isnan(profile[b].surface) || top > profile[b].surface) profile[b].surface = top;
+        }
     return profile;
 }
 

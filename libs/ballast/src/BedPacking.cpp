@@ -80,7 +80,9 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     Log& log = Log::instance();
     const double halfWidth = section.halfWidthAtFormation();
     const double length = section.size().modelLength;
-    const Vec3 lo(-halfWidth, 0.0, 0.0), hi(halfWidth, length, INFINITY);
+    // with the centreline a mirror plane, only the half x >= 0 is packed
+    const bool mirrored = section.size().mirrorCentreline;
+    const Vec3 lo(mirrored ? 0.0 : -halfWidth, 0.0, 0.0), hi(halfWidth, length, INFINITY);
     const bool periodic = section.size().periodicEnds;
     if (periodic) {
         // Two particle sizes: a particle then always has others between it and its own image, and no
@@ -124,12 +126,16 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
         engine.periodicOrigin = 0.0;
         engine.periodicLength = length;
     }
+    if (mirrored) {
+        engine.mirrorPlanes = 1; // the lower plane on x
+        engine.mirrorLower = Vec3::Zero();
+    }
     sim.setSettings(engine);
     core::Material scaled = materials.ballast;
     scaled.density *= settings.densityScale;
     const int ballast = sim.addMaterial(scaled);
     const int floorWall = sim.addPlane("floor", Vec3(0, 0, 0), Vec3(0, 0, 1), materials.wall);
-    sim.addPlane("sideLow", Vec3(-halfWidth, 0, 0), Vec3(1, 0, 0), materials.wall);
+    if (!mirrored) sim.addPlane("sideLow", Vec3(-halfWidth, 0, 0), Vec3(1, 0, 0), materials.wall);
     sim.addPlane("sideHigh", Vec3(halfWidth, 0, 0), Vec3(-1, 0, 0), materials.wall);
     const int endLowWall = periodic ? -1 : sim.addPlane("endLow", Vec3(0, 0, 0), Vec3(0, 1, 0), materials.wall);
     const int endHighWall = periodic ? -1 : sim.addPlane("endHigh", Vec3(0, length, 0), Vec3(0, -1, 0), materials.wall);
@@ -155,7 +161,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     // ---- compaction with a temporary plate ------------------------------------------------------------------
     if (settings.compaction != CompactionControl::None) {
         const double top = topOfBed(sim);
-        const double plateArea = 2.0 * section.halfWidthAtSleeperBase() * length;
+        const double plateArea = (mirrored ? 1.0 : 2.0) * section.halfWidthAtSleeperBase() * length;
         const int plate = sim.addPlane("compactionPlate", Vec3(0, 0, top), Vec3(0, 0, -1), materials.wall);
         // The bed weighs densityScale times its real weight here; the plate load follows, so plate load
         // and weight keep the ratio they have at the real density.
@@ -211,6 +217,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     if (settings.slopeWalls) {
         const double slope = section.size().slope;
         for (int side : {-1, 1}) {
+            if (mirrored && side < 0) continue; // the mirror stands for the other slope
             const Vec3 normal = Vec3(-side, 0.0, -slope).normalized();
             Vec3 point(side * halfWidth, 0.0, 0.0);
             double clearance = 0;

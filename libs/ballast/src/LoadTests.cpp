@@ -190,8 +190,21 @@ BallastForceStatistics ballastContactForces(const core::Simulation& sim, int sle
         s.max = std::max(s.max, f);
         s.min = std::min(s.min, f);
     }
+    // a mirrored model's contacts with images of ballast spheres are contacts of the full scene's bed
+    // (an image of a sphere of one's own particle is another particle); one with its own image is half
+    double weight = static_cast<double>(s.contacts);
+    for (const core::Simulation::ImageContact& c : sim.imageContacts()) {
+        if (sim.sphereClump(c.i) == sleeperClump || sim.sphereClump(c.j) == sleeperClump) continue;
+        const double f = c.force.norm();
+        const double share = c.i == c.j ? 0.5 : 1.0;
+        ++s.contacts;
+        weight += share;
+        sum += share * f;
+        s.max = std::max(s.max, f);
+        s.min = std::min(s.min, f);
+    }
     if (s.contacts == 0) s.min = 0;
-    else s.mean = sum / static_cast<double>(s.contacts);
+    else s.mean = sum / weight;
     return s;
 }
 
@@ -209,7 +222,10 @@ std::vector<int> nearestClusters(const core::State& state, int sleeperClump, con
     }
     if (centres.empty()) throw InputError(where + ": the stage holds no ballast particle to monitor");
     std::vector<int> out;
-    for (const Vec3& p : points) {
+    for (Vec3 p : points) {
+        // in a model mirrored at the centreline, a point at x < 0 is watched on its mirror particle
+        if ((state.settings.mirrorPlanes & 1) && p.x() < state.settings.mirrorLower.x())
+            p.x() = 2.0 * state.settings.mirrorLower.x() - p.x();
         int best = -1;
         double bestDistance = std::numeric_limits<double>::infinity();
         for (const auto& [group, c] : centres) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace bdem::ballast {
 
@@ -37,19 +38,20 @@ std::vector<Vec3> fastenerPoints(const SleeperProfile& p) {
     return points;
 }
 
-std::vector<Vec3> sleeperSphereCentres(const geometry::Solid& solid, double radius, double spacing) {
+std::vector<Vec3> sleeperSphereCentres(const geometry::Solid& solid, double radius, double spacing, bool noneOnTheCentreline) {
     const Vec3 lo = solid.lower(), hi = solid.upper();
     const double step = 2.0 * radius * spacing;
     // x and y: stretched slightly so the outermost spheres touch the extremes; z: from the base up
-    auto axis = [&](double a, double b) {
+    auto axis = [&](double a, double b, bool even) {
         const double span = b - a - 2.0 * radius;
         std::vector<double> at;
         if (span < 0) return at;
-        const int n = static_cast<int>(std::floor(span / step + 1e-9)) + 1;
+        int n = static_cast<int>(std::floor(span / step + 1e-9)) + 1;
+        if (even && n % 2 == 1) ++n;
         for (int k = 0; k < n; ++k) at.push_back(n == 1 ? 0.5 * (a + b) : a + radius + span * k / (n - 1));
         return at;
     };
-    const std::vector<double> xs = axis(lo.x(), hi.x()), ys = axis(lo.y(), hi.y());
+    const std::vector<double> xs = axis(lo.x(), hi.x(), noneOnTheCentreline), ys = axis(lo.y(), hi.y(), false);
     std::vector<Vec3> centres;
     for (double z = lo.z() + radius; z <= hi.z() - radius + 1e-12; z += step)
         for (double y : ys)
@@ -118,6 +120,27 @@ void storeSleeper(const SleeperRecord& r, std::map<std::string, std::vector<doub
     numbers["sleeperFasteners"] = flatten(r.fasteners);
 }
 
+std::pair<core::State, SleeperRecord> wholeScene(const core::State& model, const SleeperRecord& sleeper) {
+    if (!model.settings.mirrored()) return {model, sleeper};
+    if (model.settings.mirrorPlanes != 1 || model.settings.mirrorLower.x() != 0.0)
+        throw InputError("the stage is mirrored at planes other than the centreline x = 0, which the tools do not make");
+    std::pair<core::State, SleeperRecord> out{core::mirroredToFull(model), sleeper};
+    const core::State& whole = out.first;
+    SleeperRecord& record = out.second;
+    // the identity copy keeps every position: the whole sleeper is the clump of the part's first member
+    const Vec3 first = model.position[static_cast<std::size_t>(model.clumpBegin[sleeper.clump])];
+    record.clump = -1;
+    for (std::size_t s = 0; s < whole.radius.size() && record.clump < 0; ++s)
+        if (whole.clump[s] >= 0 && whole.position[s] == first) record.clump = whole.clump[s];
+    if (record.clump < 0) throw std::logic_error("wholeScene: the sleeper was lost on mirroring");
+    for (const Vec3& f : sleeper.fasteners) record.fasteners.push_back(Vec3(-f.x(), f.y(), f.z()));
+    // the joined body's frame differs from the part's by a fixed turn B (q_whole = q_part B); taking B
+    // into the frame at creation keeps current() the same map
+    const core::Quat turn = model.clumpOrientation[sleeper.clump].conjugate() * whole.clumpOrientation[record.clump];
+    record.orientationAtCreation = (sleeper.orientationAtCreation * turn).normalized();
+    return out;
+}
+
 SleeperRecord loadSleeper(const std::map<std::string, std::vector<double>>& numbers, const std::string& where) {
     const auto it = numbers.find("sleeper");
     if (it == numbers.end() || it->second.size() != 10 || !numbers.count("sleeperVertices") ||
@@ -151,6 +174,20 @@ const char* faceName(SleeperFace face) {
 
 std::vector<SleeperContact> sleeperContacts(const core::Simulation& sim, const SleeperRecord& record) {
     const geometry::Solid solid = record.solidAt(sim.clumpPosition(record.clump), sim.clumpOrientation(record.clump));
+    auto faceAt = [&](const Vec3& point) {
+        const Vec3 n = solid.nearestFacetNormal(point);
+        if (n.z() < -0.7) return SleeperFace::Base;
+        if (n.z() > 0.7) return SleeperFace::Top;
+        if (std::abs(n.x()) > std::abs(n.y())) return SleeperFace::Shoulder;
+        return SleeperFace::Crib;
+    };
+    // the contact point of spheres i at a and j at b
+    auto pointBetween = [&](int i, int j, const Vec3& a, const Vec3& b) {
+        const Vec3 d = b - a;
+        const double dist = d.norm();
+        const double overlap = sim.radii()[i] + sim.radii()[j] - dist;
+        return Vec3(a + (sim.radii()[i] - 0.5 * overlap) * d / dist);
+    };
     std::vector<SleeperContact> out;
     for (const auto& [i, j] : sim.candidatePairs()) {
         const bool iSleeper = sim.sphereClump(i) == record.clump, jSleeper = sim.sphereClump(j) == record.clump;
@@ -158,19 +195,29 @@ std::vector<SleeperContact> sleeperContacts(const core::Simulation& sim, const S
         const int sleeperSphere = iSleeper ? i : j, other = iSleeper ? j : i;
         const Vec3 force = sim.pairForce(sleeperSphere, other);
         if (force.squaredNorm() == 0) continue;
-        const Vec3& a = sim.positions()[sleeperSphere];
-        const Vec3& b = sim.positions()[other];
-        const Vec3 d = b - a;
-        const double dist = d.norm();
-        const double overlap = sim.radii()[sleeperSphere] + sim.radii()[other] - dist;
-        const Vec3 point = a + (sim.radii()[sleeperSphere] - 0.5 * overlap) * d / dist;
-        const Vec3 n = solid.nearestFacetNormal(point);
-        SleeperFace face;
-        if (n.z() < -0.7) face = SleeperFace::Base;
-        else if (n.z() > 0.7) face = SleeperFace::Top;
-        else if (std::abs(n.x()) > std::abs(n.y())) face = SleeperFace::Shoulder;
-        else face = SleeperFace::Crib;
-        out.push_back({point, force, face, other});
+        const Vec3 point = pointBetween(sleeperSphere, other, sim.positions()[sleeperSphere], sim.positions()[other]);
+        out.push_back({point, force, faceAt(point), other});
+    }
+    if (!sim.settings().mirrored()) return out;
+    // A model mirrored at the centreline: its sleeper part also touches the images of ballast spheres
+    // (and a ballast sphere touches the image of the part), and the other half of the sleeper has the
+    // mirror of every contact. So the list is the whole sleeper's, as the full scene has it.
+    for (const core::Simulation::ImageContact& c : sim.imageContacts()) {
+        const bool iSleeper = sim.sphereClump(c.i) == record.clump, jSleeper = sim.sphereClump(c.j) == record.clump;
+        if (iSleeper == jSleeper) continue;
+        const Vec3 atI = pointBetween(c.i, c.j, sim.positions()[c.i], c.image.point(sim.positions()[c.j]));
+        // with j the sleeper's, the contact as j itself has it: the mirror of its image's
+        const Vec3 point = iSleeper ? atI : c.image.point(atI);
+        const Vec3 force = iSleeper ? c.force : Vec3(-c.image.vector(c.force));
+        out.push_back({point, force, faceAt(point), iSleeper ? c.j : c.i});
+    }
+    const std::size_t modelled = out.size();
+    for (std::size_t k = 0; k < modelled; ++k) {
+        SleeperContact mirrored = out[k];
+        mirrored.point.x() = -mirrored.point.x();
+        mirrored.force.x() = -mirrored.force.x();
+        mirrored.face = faceAt(mirrored.point);
+        out.push_back(mirrored);
     }
     return out;
 }

@@ -184,7 +184,11 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
                          "' (it has " + (known.empty() ? std::string("none") : known) +
                          "); was it packed with another constant/materials?");
     const int sleeperMaterial = sim.addMaterial(materials.sleeper);
-    const std::vector<Vec3> centres = sleeperSphereCentres(solid, settings.sphereRadius, settings.sphereSpacing);
+    // a bed mirrored at the centreline gets the half sleeper x > 0: a part of the whole body, which the
+    // plane cuts, with its share of the mass and inertia about the whole sleeper's centroid
+    const bool mirrored = bed.settings.mirrored();
+    std::vector<Vec3> centres = sleeperSphereCentres(solid, settings.sphereRadius, settings.sphereSpacing, mirrored);
+    if (mirrored) std::erase_if(centres, [](const Vec3& c) { return !(c.x() > 0); });
     if (centres.empty())
         throw InputError("system/placeSleeperDict: sleeper.sphereRadius " + formatNumber(settings.sphereRadius) +
                          " m is too large for the sleeper solid; no sphere fits inside it");
@@ -193,8 +197,13 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     props.mass = materials.sleeper.density * props.volume;
     props.centroid = solid.moments().centroid;
     props.inertia = materials.sleeper.density * solid.moments().inertia;
+    const double share = mirrored ? 0.5 : 1.0;
+    props.mass *= share;
+    props.volume *= share;
+    props.inertia *= share;
     const int sleeperClump =
         sim.addClump(centres, std::vector<double>(centres.size(), settings.sphereRadius), sleeperMaterial, &props, -1);
+    if (mirrored) sim.setClumpMirrorCut(sleeperClump, 1u);
     sim.setClumpDofs(sleeperClump, core::FixAll);
     const std::size_t bedSpheres = state.radius.size();
     // held means prescribed velocity: zero it, or the old bed would drift at its last speed
@@ -211,7 +220,8 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
         result.sleeper.sphereRadius = settings.sphereRadius;
         result.sleeper.vertices = solid.vertices();
         result.sleeper.triangles = solid.triangles();
-        for (const Vec3& f : fasteners) result.sleeper.fasteners.push_back(f + offset);
+        for (const Vec3& f : fasteners)
+            if (!mirrored || f.x() > 0) result.sleeper.fasteners.push_back(f + offset); // the model's rail seat
         result.sleeper.centroidAtCreation = now.clumpPosition[sleeperClump];
         result.sleeper.orientationAtCreation = now.clumpOrientation[sleeperClump];
         result.sleeper.designLevel = design;
@@ -227,7 +237,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     const double halfWidth = section.halfWidthAtSleeperBase();
     double bedSolid = 0;
     for (double r : bed.radius) bedSolid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
-    const double solidFraction = std::clamp(bedSolid / (base.area() * length), 0.2, 0.8);
+    const double solidFraction = std::clamp(bedSolid / (share * base.area() * length), 0.2, 0.8);
     // depth of the region to fill at x: from the base section's top to the full section's surface
     auto fillDepth = [&](double x) {
         const auto [fullFloor, fullTop] = full.verticalExtent(x);
@@ -237,7 +247,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
         if (std::isnan(fullTop)) return 0.0;
         return std::max(0.0, fullTop - (std::isnan(baseTop) ? 0.0 : baseTop));
     };
-    const double fillVolume = (full.area() - base.area()) * length - props.volume;
+    const double fillVolume = share * (full.area() - base.area()) * length - props.volume;
     const double targetMass = settings.overfill * solidFraction * materials.ballast.density * std::max(0.0, fillVolume);
     double maxDepth = 0, largest = 0;
     for (int k = 0; k <= 200; ++k) maxDepth = std::max(maxDepth, fillDepth(-halfWidth + 2 * halfWidth * k / 200.0));
@@ -287,7 +297,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
         double x = 0, y = 0;
         for (int tries = 0;; ++tries) {
             if (tries > 100000) throw NumericalError("placeSleeper: found no column to drop a particle in");
-            x = rng.uniform(-halfWidth + reach, halfWidth - reach);
+            x = rng.uniform(mirrored ? reach : -halfWidth + reach, halfWidth - reach);
             y = rng.uniform(reach, length - reach);
             if (std::abs(x) <= hi.x() && std::abs(y - yc) <= sleeperHalfWidth) continue;
             if (rng.uniform() * maxDepth <= fillDepth(x)) break;

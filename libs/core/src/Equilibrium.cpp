@@ -8,6 +8,15 @@
 
 namespace bdem::core {
 
+Vec3 Simulation::clumpUnbalancedForce(std::size_t c) const {
+    Vec3 net = st_.clumpForce[c] + st_.clumpMass[c] * st_.settings.gravity + st_.clumpExternalForce[c];
+    // across a mirror plane that cuts the clump the other part holds it: that component is no imbalance
+    const unsigned cut = st_.clumpMirrorCut[c];
+    for (int k = 0; k < 3; ++k)
+        if ((cut | (cut >> 3)) & (1u << k)) net[k] = 0;
+    return net;
+}
+
 double Simulation::unbalancedForceRatio() const {
     const Vec3 g = st_.settings.gravity;
     double unbalanced = 0;
@@ -19,7 +28,7 @@ double Simulation::unbalancedForceRatio() const {
     }
     for (std::size_t c = 0; c < st_.clumpMass.size(); ++c) {
         if (st_.clumpDofs[c] == FixAll) continue;
-        unbalanced += (st_.clumpForce[c] + st_.clumpMass[c] * g + st_.clumpExternalForce[c]).norm();
+        unbalanced += clumpUnbalancedForce(c).norm();
         ++bodies;
     }
     const ContactStatistics stats = contactStatistics();
@@ -49,7 +58,7 @@ double Simulation::particleUnbalancedForceRatio() const {
     bodies += groupForce.size();
     for (std::size_t c = 0; c < st_.clumpMass.size(); ++c) {
         if (st_.clumpDofs[c] == FixAll) continue;
-        unbalanced += (st_.clumpForce[c] + st_.clumpMass[c] * g + st_.clumpExternalForce[c]).norm();
+        unbalanced += clumpUnbalancedForce(c).norm();
         ++bodies;
     }
     // mean force of contacts between particles (bonds and contacts inside one group excluded), and only

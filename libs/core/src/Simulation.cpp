@@ -508,6 +508,14 @@ Vec3 Simulation::pairForce(int i, int j) const {
     return swapped ? Vec3(-f) : f;
 }
 
+std::vector<Simulation::ImageContact> Simulation::imageContacts() const {
+    std::vector<ImageContact> out;
+    for (std::size_t k = 0; k < st_.mirrorI.size(); ++k)
+        if (st_.mirrorTouching[k] && st_.mirrorForce[k].squaredNorm() > 0)
+            out.push_back({st_.mirrorI[k], st_.mirrorJ[k], MirrorImage(st_.settings, st_.mirrorImage[k]), st_.mirrorForce[k]});
+    return out;
+}
+
 std::vector<std::pair<int, int>> Simulation::candidatePairs() const {
     std::vector<std::pair<int, int>> pairs;
     if (st_.pairStart.empty()) return pairs;

@@ -37,7 +37,10 @@ std::vector<Vec3> fastenerPoints(const SleeperProfile& profile);
 /// Sphere centres of a regular arrangement filling the solid: spheres of `radius` on a lattice of
 /// spacing `spacing` (in sphere diameters; 1 = tangent), every sphere inside the solid, the lowest layer
 /// resting on the base plane z = lower.z and the outermost ones touching the ends and sides at the base.
-std::vector<Vec3> sleeperSphereCentres(const geometry::Solid& solid, double radius, double spacing);
+/// `noneOnTheCentreline`: an even number of columns along x, so that no sphere sits on x = 0 (a model
+/// mirrored there keeps the spheres at x > 0; one on the plane would be half in each half).
+std::vector<Vec3> sleeperSphereCentres(const geometry::Solid& solid, double radius, double spacing,
+                                       bool noneOnTheCentreline = false);
 
 /// Where the sleeper is in a state, and its solid and fasteners as they were when it was built.
 struct SleeperRecord {
@@ -61,6 +64,11 @@ struct SleeperRecord {
 };
 
 void storeSleeper(const SleeperRecord& record, std::map<std::string, std::vector<double>>& numbers);
+
+/// The whole scene of a model mirrored at the centreline (core::mirroredToFull) and its sleeper record:
+/// the whole sleeper's clump, both rail seats' fasteners, and the frame at creation of the joined body.
+/// A state without mirror planes comes back as it is.
+std::pair<core::State, SleeperRecord> wholeScene(const core::State& model, const SleeperRecord& sleeper);
 /// InputError naming `where` when the stage holds no sleeper.
 SleeperRecord loadSleeper(const std::map<std::string, std::vector<double>>& numbers, const std::string& where);
 

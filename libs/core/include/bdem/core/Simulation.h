@@ -188,6 +188,14 @@ public:
     bool pairShearForce(int i, int j, Vec3& shear) const;
     /// Force on sphere i from sphere j in the last step (zero if not touching).
     Vec3 pairForce(int i, int j) const;
+    /// A touching pair of sphere i and the mirror image of sphere j (i <= j; i == j: its own image).
+    struct ImageContact {
+        int i = -1, j = -1;
+        MirrorImage image;        ///< where j's image is: image.point(position of j)
+        Vec3 force = Vec3::Zero(); ///< on i from the image, last step [N]; j takes -image.vector(force)
+    };
+    /// The touching pairs with a mirror image (none without mirror planes).
+    std::vector<ImageContact> imageContacts() const;
 
     /// Energy ledger at the current state (computes stored energies). Prescribed (kinematic) degrees of
     /// freedom are boundaries: their kinetic and potential energy is not counted, the work they do on
@@ -236,6 +244,8 @@ private:
 
     void ensureReady();
     void checkMirrorScene() const;
+    /// Contact, weight and external load on clump c, less what a mirror plane that cuts it holds.
+    Vec3 clumpUnbalancedForce(std::size_t c) const;
     /// Per body, the sum over its contacts and bonds of the bound on each one's largest eigenvalue.
     /// Which contacts bodyEigenBounds takes, and how: every candidate summed (the bound), or of the
     /// candidates that neither touch nor are bonded only the largest per body (the spectral step's margin).

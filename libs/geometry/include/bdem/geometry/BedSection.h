@@ -27,6 +27,9 @@ struct BedSectionSize {
     /// The ends of the model along the track: false, walls at y = 0 and modelLength (one bay boxed in);
     /// true, periodic with period modelLength (a track with a sleeper every modelLength).
     bool periodicEnds = false;
+    /// true: only the half x >= 0 is modelled, with a mirror plane at the track centreline x = 0 (the
+    /// support cases and the cyclic load are symmetric about it); false: the whole section.
+    bool mirrorCentreline = false;
 };
 
 class BedSection {
