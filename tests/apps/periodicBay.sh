@@ -25,7 +25,7 @@ touch "$c/system/generateGradationDict" "$c/system/packBedDict" "$c/constant/mat
   -set relax.ratio=0.3 >"$c/log" 2>&1 || { tail "$c/log"; echo "FAIL: packBed with periodic ends"; exit 1; }
 grep "finished in" "$c/log"
 scene=$("$bin/checkStage" "$c/stages/packBed" --print-scene) || fail "the periodic bed does not load: $scene"
-read -r _ axis _ period _ limit _ walls _ crossing <<<"$scene"
+read -r _ axis _ period _ limit _ walls _ crossing _ <<<"$scene"
 [ "$axis" = 1 ] && [ "$period" = 0.14 ] || fail "packBed: periodic axis $axis, period $period; expected y (1), 0.14 m"
 [ "$limit" = spectral ] || fail "packBed: the state runs with the $limit step limit, not run.stepLimit's spectral"
 # the floor and the two slope walls; end walls would make it 5
@@ -52,7 +52,7 @@ EOF
 grep "finished in" "$c/log.place"
 if [ -d "$c/stages/placeSleeper" ]; then
   scene=$("$bin/checkStage" "$c/stages/placeSleeper" --print-scene) || fail "the placed sleeper does not load: $scene"
-  read -r _ axis _ _ _ limit _ _ _ crossing <<<"$scene"
+  read -r _ axis _ _ _ limit _ _ _ crossing _ <<<"$scene"
   [ "$axis" = 1 ] || fail "placeSleeper lost the bed's periodic axis: $scene"
   [ "$limit" = bound ] || fail "placeSleeper ran with the $limit step limit of its input, not its own run.stepLimit = bound"
   [ "$crossing" -gt 0 ] || fail "placeSleeper: no touching pair across the periodic boundary"
