@@ -44,15 +44,18 @@ expect 2 "stopped at step" -- "${cyclic[@]}" -set load.amplitude=1e7
 [ -d stages/runCyclic ] && fail "an unstable run left a stages/runCyclic"
 
 # the uninterrupted reference
+started=$(date +%s.%N)
 "${cyclic[@]}" > log.reference 2>&1 || fail "the reference runCyclic failed: $(tail -5 log.reference)"
+referenceSeconds=$(awk -v a="$started" -v b="$(date +%s.%N)" 'BEGIN { print b - a }')
 mkdir -p reference
 cp stages/runCyclic/*.vtp postProcessing/runCyclic/samples.csv postProcessing/runCyclic/cycles.csv \
    postProcessing/runCyclic/monitors.csv reference/
 cp -r stages/runCyclic/snapshots reference/snapshots
 rm -rf stages/runCyclic postProcessing/runCyclic
 
-# killed at random moments, resumed until it finishes
-seconds=${BDEM_KILL_AFTER:-$(awk -v s=$RANDOM 'BEGIN { srand(s); printf "%.1f", 3 + 6 * rand() }')}
+# killed at a random moment between a fifth and four fifths of the reference's wall time (so before it
+# ends on a fast machine too), resumed until it finishes
+seconds=${BDEM_KILL_AFTER:-$(awk -v s=$RANDOM -v t="$referenceSeconds" 'BEGIN { srand(s); printf "%.1f", t * (0.2 + 0.6 * rand()) }')}
 "${cyclic[@]}" > log.killed 2>&1 &
 pid=$!
 sleep "$seconds"

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# threadDeterminism.sh BIN_DIR: the packed test bed is bit-identical with one and with two threads.
+# threadDeterminism.sh BIN_DIR: the packed test bed is bit-identical with one and with two threads, at the
+# spectral step limit (its power iteration runs in a fixed order: the step does not depend on the threads).
 set -uo pipefail
 bin="$1"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 small=(-set section.topWidth=0.2 -set section.thickness=0.06 -set section.cribHeight=0.04
-       -set section.shoulderHeap=0.02 -set section.shoulderStart=0.05 -set section.modelLength=0.06)
+       -set section.shoulderHeap=0.02 -set section.shoulderStart=0.05 -set section.modelLength=0.06
+       -set run.stepLimit=spectral)
 for threads in 1 2; do
   c="$work/t$threads"
   mkdir -p "$c/system" "$c/constant"

@@ -254,12 +254,12 @@ Preset Preset::read(const std::filesystem::path& path, const std::string& name,
                                  (nearest.empty() ? "" : "; did you mean '[" + nearest + "]'?") + " (dictionaries:" +
                                  names + ")");
             }
-            if (section == "controlDict")
-                throw InputError(at + ": a preset cannot set system/controlDict, which is where a case selects it");
             continue;
         }
         if (section.empty()) throw InputError(at + ": a key before the first [dictionary] header");
         auto [key, value] = splitOverride(text, at);
+        if (section == "controlDict" && key == "run.preset")
+            throw InputError(at + ": a preset cannot set run.preset of [controlDict]: a case selects its preset there");
         for (const auto& [seen, ignored] : preset.sections_[section])
             if (seen == key) throw InputError(at + ": key '" + key + "' of [" + section + "] is given twice");
         preset.sections_[section].emplace_back(key, value);

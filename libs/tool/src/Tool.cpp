@@ -288,6 +288,8 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
                                               preset ? &*preset : nullptr);
             if (isControl) {
                 preset = readPreset(d, context.case_->root());
+                // read again under the preset it names: a preset may set the other run keys
+                if (preset) d = config::Dictionary::read(*s, context.case_->root(), overrides, true, &*preset);
                 if (preset) {
                     log.line("  preset '" + preset->name() + "': " + preset->path().string());
                     context.info_.set("preset", preset->name() + " (" + preset->path().string() + ", hash " +

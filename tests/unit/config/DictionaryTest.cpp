@@ -182,8 +182,9 @@ TEST(Preset, MalformedPresetsAreRefusedWithTheLine) {
     m = messageOf([&] { Preset::read(writePreset(c, "[exampleDict]\n\na.b = 1\na.b = 2\n"), "p", presetDictionaries); });
     EXPECT_NE(m.find("line 4"), std::string::npos) << m;
     EXPECT_NE(m.find("twice"), std::string::npos) << m;
-    m = messageOf([&] { Preset::read(writePreset(c, "[controlDict]\nrun.seed = 2\n"), "p", presetDictionaries); });
-    EXPECT_NE(m.find("cannot set system/controlDict"), std::string::npos) << m;
+    m = messageOf([&] { Preset::read(writePreset(c, "[controlDict]\nrun.seed = 2\nrun.preset = quick\n"), "p", presetDictionaries); });
+    EXPECT_NE(m.find("line 3"), std::string::npos) << m;
+    EXPECT_NE(m.find("cannot set run.preset"), std::string::npos) << m;
     m = messageOf([&] { Preset::read(c.root / "absent", "absent", presetDictionaries); });
     EXPECT_NE(m.find("no such file"), std::string::npos) << m;
     EXPECT_NE(m.find("myPreset"), std::string::npos) << m; // lists the presets beside it
