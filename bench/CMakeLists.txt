@@ -8,3 +8,7 @@ target_compile_definitions(benchWorkload PRIVATE
 add_executable(benchStepLimit benchStepLimit.cpp)
 target_link_libraries(benchStepLimit PRIVATE bdem::core bdem::caseio)
 bdem_set_warnings(benchStepLimit)
+
+add_executable(restReport restReport.cpp)
+target_link_libraries(restReport PRIVATE bdem::core bdem::caseio)
+bdem_set_warnings(restReport)
