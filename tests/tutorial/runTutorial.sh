@@ -35,6 +35,15 @@ for stage in stages/*/ stages/runCyclic/snapshots/*/; do
   [ -f "$stage/state.vtm" ] || continue # analyseBreakage writes a point layer, not a state
   "$bin/checkStage" "$stage" --min-spheres 1 > /dev/null || fail "stage $stage does not read back"
 done
+# The test preset sets a controlDict key; the stage of every simulating tool must have run with it,
+# or a preset's controlDict values have stopped reaching the tools
+presetLimit=$(awk -F= '/^\[/ {section=$0} section=="[controlDict]" && $1 ~ /^ *run.stepLimit *$/ {gsub(/ /, "", $2); print $2}' \
+              "$src/etc/presets/test")
+for tool in packBed placeSleeper voidSleeper runCyclic pushLateral; do
+  [ -f "stages/$tool/state.vtm" ] && ! grep -q '^branchedFrom' "stages/$tool/stageInfo" || continue
+  limit=$("$bin/checkStage" "stages/$tool" --print-scene | awk '{ for (i = 1; i < NF; ++i) if ($i == "stepLimit") print $(i + 1) }')
+  [ "$limit" = "${presetLimit:-bound}" ] || fail "stages/$tool ran at step limit '$limit', the test preset sets '${presetLimit:-bound}'"
+done
 if [ -f stages/runCyclic/snapshots.pvd ]; then
   for f in $(grep -o 'file="[^"]*"' stages/runCyclic/snapshots.pvd | cut -d'"' -f2); do
     [ -f "stages/runCyclic/$f" ] || fail "snapshots.pvd names $f, which does not exist"
