@@ -18,10 +18,15 @@ if [ "$name" = normal ]; then
 elif [ ! -d "$work/tutorials/normal/stages/placeSleeper" ]; then
   echo "FAIL: $work/tutorials/normal has no placeSleeper stage (the tutorial.normal test runs first)"
   exit 1
+else
+  # a case run before (the Release pass, when the sanitizer pass runs it again) would be kept as it is
+  BDEM_DIR="$src" "$work/tutorials/$name/Allclean" || { echo "FAIL: $name/Allclean"; exit 1; }
 fi
 cd "$work/tutorials/$name" || exit 1
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+startMarker=$(mktemp)
+trap 'rm -f "$startMarker"' EXIT
 
 BDEM_DIR="$src" BDEM_BIN="$bin" ./Allrun -test || { echo "FAIL: Allrun -test exited $?"; exit 1; }
 expected=(voidSleeper runCyclic pushLateral analyseBreakage)
@@ -29,6 +34,7 @@ expected=(voidSleeper runCyclic pushLateral analyseBreakage)
 for tool in "${expected[@]}"; do
   [ -f "stages/$tool/stageInfo" ] || fail "stages/$tool was not written"
   [ -f "log.$tool" ] || fail "log.$tool missing"
+  [ "stages/$tool/stageInfo" -nt "$startMarker" ] || fail "stages/$tool was not written by this run"
 done
 for log in log.*; do tail -1 "$log" | grep -x End >/dev/null || fail "$log does not end with End"; done
 for stage in stages/*/ stages/runCyclic/snapshots/*/; do
