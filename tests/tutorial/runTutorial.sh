@@ -25,6 +25,11 @@ fi
 cd "$work/tutorials/$name" || exit 1
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+# iniValue FILE SECTION KEY: the value of KEY under [SECTION] of an INI-style file (a preset, materials)
+iniValue() {
+  awk -F= -v want="[$2]" -v key="$3" '/^\[/ {section=$0}
+    section == want { k = $1; gsub(/ /, "", k); if (k == key) { v = $2; gsub(/ /, "", v); print v } }' "$1"
+}
 startMarker=$(mktemp)
 trap 'rm -f "$startMarker"' EXIT
 
@@ -43,8 +48,7 @@ for stage in stages/*/ stages/runCyclic/snapshots/*/; do
 done
 # The test preset sets a controlDict key; the stage of every simulating tool must have run with it,
 # or a preset's controlDict values have stopped reaching the tools
-presetLimit=$(awk -F= '/^\[/ {section=$0} section=="[controlDict]" && $1 ~ /^ *run.stepLimit *$/ {gsub(/ /, "", $2); print $2}' \
-              "$src/etc/presets/test")
+presetLimit=$(iniValue "$src/etc/presets/test" controlDict run.stepLimit)
 for tool in packBed placeSleeper voidSleeper runCyclic pushLateral; do
   [ -f "stages/$tool/state.vtm" ] && ! grep -q '^branchedFrom' "stages/$tool/stageInfo" || continue
   limit=$("$bin/checkStage" "stages/$tool" --print-scene | awk '{ for (i = 1; i < NF; ++i) if ($i == "stepLimit") print $(i + 1) }')
@@ -81,7 +85,7 @@ if [ -f postProcessing/packBed/summary.csv ]; then
        END { exit bad>0 }' postProcessing/packBed/profile.csv || fail "bed surface further than $size m from the section"
   awk -F, 'END { exit !($6 == 1) }' postProcessing/packBed/phases.csv || fail "the relaxation did not reach the ratio criterion"
 fi
-density=$(awk -F= '/^\[/ {section=$0} section=="[sleeper]" && $1 ~ /^ *density *$/ {gsub(/ /, "", $2); print $2}' constant/materials)
+density=$(iniValue constant/materials sleeper density)
 if [ -f stages/placeSleeper/stageInfo ] && ! grep -q '^branchedFrom' stages/placeSleeper/stageInfo; then
   "$bin/checkSleeper" placed stages/placeSleeper "${density:-2800}" || fail "the placed sleeper"
 fi
