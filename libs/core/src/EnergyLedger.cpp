@@ -67,8 +67,9 @@ EnergyLedger Simulation::energy() const {
                     wallLaw_[static_cast<std::size_t>(st_.wallContactWall[k]) * materialCount + st_.material[i]];
                 // the wall stood lastMove back at the force evaluation: shift the sphere forward instead
                 const Vec3 back = shadow ? wall.lastMove : Vec3::Zero();
-                const double overlap = st_.radius[i] - detail::wallContactGeometry(wall, st_.wallContactFacet[k], wallSidePosition(i, x[i] + back)).distance;
-                if (overlap > 0)
+                const Vec3 xWall = wallSidePosition(i, x[i] + back);
+                const double overlap = st_.radius[i] - detail::wallContactGeometry(wall, st_.wallContactFacet[k], xWall).distance;
+                if (overlap > 0 && (wall.kind != WallKind::Mesh || meshRowShadow(i, k, xWall) < 0))
                     e.contactStrain += contact::normalSpringEnergy(law.kn, overlap) +
                                        contact::shearSpringEnergy(st_.wallContactShear[k], law.ks);
             }

@@ -406,4 +406,29 @@ void Simulation::buildWallCandidates() {
     }
 }
 
+int Simulation::meshRowShadow(std::size_t s, int k, const Vec3& x) const {
+    const std::int32_t w = st_.wallContactWall[k];
+    const Wall& wall = st_.walls[w];
+    if (wall.kind != WallKind::Mesh) return -1;
+    // A face contact is always the sphere's own: on a flat or concave stretch of mesh the sphere touches
+    // each face it is over. An edge or vertex contact is real only where no face of the mesh is touched
+    // (a convex ridge or corner), and there every facet meeting at it gives the same point: one counts.
+    const detail::WallGeometry mine = detail::wallContactGeometry(wall, st_.wallContactFacet[k], x);
+    if (mine.onFace) return -1;
+    const double r = st_.radius[s];
+    int shadow = -1;
+    double nearest = mine.distance;
+    for (int o = st_.wallStart[s]; o < st_.wallStart[s + 1]; ++o) {
+        if (o == k || st_.wallContactWall[o] != w) continue;
+        const detail::WallGeometry other = detail::wallContactGeometry(wall, st_.wallContactFacet[o], x);
+        if (!(other.distance < r)) continue;
+        if (other.onFace) return o;
+        if (other.distance < nearest || (other.distance == nearest && o < k && shadow < 0)) {
+            nearest = other.distance;
+            shadow = o;
+        }
+    }
+    return shadow;
+}
+
 } // namespace bdem::core

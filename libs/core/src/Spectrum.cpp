@@ -106,8 +106,10 @@ SpectralStep Simulation::spectralTimeStep(int maxIterations, double tolerance) {
         }
         for (int k = st_.wallStart[i]; k < st_.wallStart[i + 1]; ++k) {
             const Wall& wall = st_.walls[st_.wallContactWall[k]];
-            const detail::WallGeometry g = detail::wallContactGeometry(wall, st_.wallContactFacet[k], wallSidePosition(i, st_.position[i]));
+            const Vec3 xWall = wallSidePosition(i, st_.position[i]);
+            const detail::WallGeometry g = detail::wallContactGeometry(wall, st_.wallContactFacet[k], xWall);
             if (!(st_.radius[i] - g.distance > 0)) continue;
+            if (wall.kind == WallKind::Mesh && meshRowShadow(i, k, xWall) >= 0) continue;
             const ContactLaw& law = wallLaw_[static_cast<std::size_t>(st_.wallContactWall[k]) * materialCount + st_.material[i]];
             springs.push_back({bodyOf(i), bodies, g.normal, arm(i, g.distance * g.normal), Vec3::Zero(), law.kn, law.ks});
         }

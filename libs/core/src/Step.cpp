@@ -186,12 +186,28 @@ void Simulation::computePairForces() {
                 const double dist = geometry.distance;
                 const double overlap = ri - dist;
                 const ContactLaw& law = wallLaw_[static_cast<std::size_t>(contactWall) * materialCount + st_.material[i]];
-                if (overlap <= 0) {
+                const int shadow = overlap > 0 && wall.kind == WallKind::Mesh ? meshRowShadow(i, k, xiWall) : -1;
+                if (shadow >= 0 && st_.wallContactShear[shadow].squaredNorm() == 0) {
+                    // the sphere has moved on to a neighbouring facet: its shear history goes with it
+                    st_.wallContactShear[shadow] = contactShear;
+                    contactShear.setZero();
+                    contactForce.setZero();
+                    continue;
+                }
+                if (overlap <= 0 || shadow >= 0) {
                     if constexpr (kEnergy) tally.friction += contact::shearSpringEnergy(contactShear, law.ks);
                     contactShear.setZero();
                     contactForce.setZero();
                     continue;
                 }
+                if (wall.kind == WallKind::Mesh && contactShear.squaredNorm() == 0)
+                    // a row after this one may hold the history of the facet the sphere has just left
+                    for (int o = k + 1; o < st_.wallStart[i + 1] && st_.wallContactWall[o] == contactWall; ++o)
+                        if (st_.wallContactShear[o].squaredNorm() > 0 && meshRowShadow(i, o, xiWall) == k) {
+                            contactShear = st_.wallContactShear[o];
+                            st_.wallContactShear[o].setZero();
+                            break;
+                        }
                 if (overlap > maxOverlap * ri && overlap / ri > alarm.ratio)
                     alarm = OverlapAlarm{static_cast<int>(i), -(contactWall + 1), overlap / ri};
                 const Vec3 vRel = wall.velocity - (vi + wi.cross(dist * nrm));

@@ -259,6 +259,11 @@ private:
     void rebuildLaws();
     void buildNeighbours();
     void buildWallCandidates();
+    /// A mesh wall's contact rows of one sphere name each facet within reach, so a sphere over an edge
+    /// shared by two facets would be pushed twice. Returns -1 when wall row k of sphere s (at x, seen
+    /// from the walls) is a contact of its own, or the row that makes it: a facet whose face the sphere
+    /// touches, or the nearest of the edge and vertex contacts, of the same mesh.
+    int meshRowShadow(std::size_t s, int k, const Vec3& x) const;
     /// The periodic shifts of the pairs and spheres from the positions at the last rebuild.
     void computePeriodicShifts(const std::vector<Vec3>& atBuild);
     /// Where sphere s at x stands for its wall contacts: moved along a periodic axis by the whole
