@@ -10,3 +10,8 @@ add_subdirectory(voidSleeper)
 add_subdirectory(runCyclic)
 add_subdirectory(pushLateral)
 add_subdirectory(analyseBreakage)
+
+# The ParaView view of a case (etc/paraview/bdemView), next to the tools
+foreach(viewFile bdemView bdemView.py)
+  configure_file(${PROJECT_SOURCE_DIR}/etc/paraview/${viewFile} ${PROJECT_BINARY_DIR}/bin/${viewFile} COPYONLY)
+endforeach()

@@ -48,3 +48,16 @@ set_tests_properties(apps.periodicBay PROPERTIES LABELS apps TIMEOUT 900 PROCESS
 
 add_test(NAME apps.mirrorHalf COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mirrorHalf.sh ${PROJECT_BINARY_DIR}/bin)
 set_tests_properties(apps.mirrorHalf PROPERTIES LABELS apps TIMEOUT 900 PROCESSORS 2)
+
+# The simulating tests above run their tools on two threads and hold both cores (PROCESSORS 2), one at a
+# time with the tutorial cases (RESOURCE_LOCK tutorialRuns: most copy the normal case that
+# tutorial.normal makes). Under the sanitizers (the second pass of Alltest) the fixture is the Release
+# pass's, finished and only read, and every case a test writes is a copy of its own; a sanitized tool
+# gains only 1.35 times from its second thread (runCyclic at the test preset, 1 cycle at 500 Hz: 4.3 s on
+# one, 3.2 s on two), so there they run on one thread each (BDEM_TEST_THREADS), two tests at a time.
+if(BDEM_SANITIZE)
+  set_tests_properties(apps.loadTests apps.extremes apps.killBattery apps.sleeperPaths apps.periodicBay
+                       apps.mirrorHalf PROPERTIES PROCESSORS 1 RESOURCE_LOCK ""
+                       ENVIRONMENT "BDEM_TEST_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+  set_tests_properties(apps.sleeperInput apps.damageCorpus PROPERTIES RESOURCE_LOCK "")
+endif()

@@ -20,9 +20,9 @@ cd "$work/case" || exit 1
 test=(-set run.preset=test)
 
 # one cycle at 100 Hz from the voided bed, nothing but the tables
-cyclic=("$bin/runCyclic" -case . -threads 2 -overwrite "${test[@]}" -set load.frequency=100 -set load.cycles=1
+cyclic=("$bin/runCyclic" -case . -threads "${BDEM_TEST_THREADS:-2}" -overwrite "${test[@]}" -set load.frequency=100 -set load.cycles=1
         -set output.samplesPerCycle=10 -set output.snapshotEvery=0 -set output.checkpointEvery=0)
-pack=("$bin/packBed" -case . -threads 2 -overwrite "${test[@]}" -set rain.maxTime=0.03 -set compaction.maxTime=0.01
+pack=("$bin/packBed" -case . -threads "${BDEM_TEST_THREADS:-2}" -overwrite "${test[@]}" -set rain.maxTime=0.03 -set compaction.maxTime=0.01
       -set relax.maxTime=0.01 -set relax.ratio=100)
 
 before=$(cat stages/*/stageInfo | md5sum)
@@ -60,18 +60,25 @@ stableOrStopped() {
   rm -rf "stages/$stage" "postProcessing/$stage"
 }
 samples=postProcessing/runCyclic/samples.csv
+phases=postProcessing/packBed/phases.csv
 stableOrStopped "safety 0.95" $samples 21 19 runCyclic -- "${cyclic[@]}" -set run.timeStepSafety=0.95
-stableOrStopped "load x10 (3.5 kN per fastener)" $samples 21 19 runCyclic -- "${cyclic[@]}" -set load.amplitude=3500
 stableOrStopped "load x100" $samples 21 19 runCyclic -- "${cyclic[@]}" -set load.amplitude=35000
-stableOrStopped "200 Hz, 2 cycles" $samples 21 19 runCyclic -- "${cyclic[@]}" -set load.frequency=200 -set load.cycles=2
 # contact stiffness is a property of the bed, so its extremes are packings: short phases that need not
 # converge (relax.ratio = 100), since stability, not convergence, is the question; phases.csv has no
 # energy columns, so finiteness is the check there
-phases=postProcessing/packBed/phases.csv
-stableOrStopped "stiff contacts (kn = ks = 1e10 N/m)" $phases 0 0 packBed -- "${pack[@]}" \
-  -set ballast.normalStiffness=1e10 -set ballast.shearStiffness=1e10
 stableOrStopped "soft contacts (kn = ks = 1e5 N/m)" $phases 0 0 packBed -- "${pack[@]}" \
   -set ballast.normalStiffness=1e5 -set ballast.shearStiffness=1e5
-stableOrStopped "packing safety 0.95" $phases 0 0 packBed -- "${pack[@]}" -set packing.timeStepSafety=0.95
+# Under the sanitizers (BDEM_UNDER_SANITIZERS=1, Alltest's second pass) the runs above cover the paths (a
+# stable run, the guards stopping a load and a packing); the rest repeat them for longer (the stiff
+# packing 10 times as many steps) and are left to the Release pass.
+if [ "${BDEM_UNDER_SANITIZERS:-0}" = 1 ]; then
+  echo "under the sanitizers: load x10, 200 Hz, the stiff contacts and the packing safety 0.95 are left to the Release pass"
+else
+  stableOrStopped "load x10 (3.5 kN per fastener)" $samples 21 19 runCyclic -- "${cyclic[@]}" -set load.amplitude=3500
+  stableOrStopped "200 Hz, 2 cycles" $samples 21 19 runCyclic -- "${cyclic[@]}" -set load.frequency=200 -set load.cycles=2
+  stableOrStopped "stiff contacts (kn = ks = 1e10 N/m)" $phases 0 0 packBed -- "${pack[@]}" \
+    -set ballast.normalStiffness=1e10 -set ballast.shearStiffness=1e10
+  stableOrStopped "packing safety 0.95" $phases 0 0 packBed -- "${pack[@]}" -set packing.timeStepSafety=0.95
+fi
 [ "$failures" = 0 ] && echo "every extreme ran stably or was stopped with a diagnostic"
 exit "$failures"

@@ -28,13 +28,13 @@ cp -r "$source/stages/"[!.]* "$work/pristine/stages/"
 cp -r "$source/postProcessing" "$work/pristine/"
 
 # each tool at the test preset, cut short where a run is long: the renames are the same
-test=(-set run.preset=test -threads 2)
+test=(-set run.preset=test -threads "${BDEM_TEST_THREADS:-2}")
 fastArgs() {
   case "$1" in
     packBed) echo "-set rain.maxTime=0.01 -set rain.ratio=1 -set compaction.control=none -set relax.ratio=1" \
                   "-set relax.maxTime=0.5 -set packing.kineticDecay=0.9" ;;
     placeSleeper) echo "-set fill.maxTime=0.01 -set relax.ratio=1 -set relax.maxTime=0.5 -set run.kineticDecay=0.9" ;;
-    runCyclic) echo "-set load.frequency=200 -set load.cycles=2 -set output.samplesPerCycle=4" ;;
+    runCyclic) echo "-set load.frequency=1000 -set load.cycles=2 -set output.samplesPerCycle=4" ;;
     pushLateral) echo "-set push.displacement=0.0002 -set report.displacement=0.0001 -set report.window=0.0001 -set push.samples=10" ;;
   esac
 }

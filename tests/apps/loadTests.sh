@@ -23,8 +23,14 @@ cd "$work/case" || exit 1
 test=(-set run.preset=test)
 . "$here/../support/expect.sh"
 
-# a short run: 3 cycles at 100 Hz, a checkpoint and a snapshot after every cycle
-cyclic=("$bin/runCyclic" -case . -threads 2 "${test[@]}" -set load.frequency=100
+# Under the sanitizers (BDEM_UNDER_SANITIZERS=1, Alltest's second pass) the same checks on a quarter of the
+# simulated time (400 Hz) and a push 8 times as fast, without the push at half the rate: the same code for
+# less time; the physics checks on them are the Release pass's.
+sanitizers=${BDEM_UNDER_SANITIZERS:-0}
+frequency=100 pushRate=0.00625
+[ "$sanitizers" = 1 ] && frequency=400 pushRate=0.05
+# a short run: 3 cycles, a checkpoint and a snapshot after every cycle
+cyclic=("$bin/runCyclic" -case . -threads "${BDEM_TEST_THREADS:-2}" "${test[@]}" -set load.frequency=$frequency
         -set load.cycles=3 -set output.samplesPerCycle=10)
 
 before=$(cat stages/*/stageInfo | md5sum)
@@ -92,7 +98,7 @@ done
 [ -d stages/.runCyclic.work ] && fail "the work folder was not removed after the run"
 
 # the applied load is the formula's, at the time of each row
-awk -F, -v f0=350 -v f=100 -v t0="$(awk -F, 'NR==2 {printf "%.17g", $1 - $2 / 100}' postProcessing/runCyclic/samples.csv)" \
+awk -F, -v f0=350 -v f=$frequency -v t0="$(awk -F, -v f=$frequency 'NR==2 {printf "%.17g", $1 - $2 / f}' postProcessing/runCyclic/samples.csv)" \
   'NR > 1 { t = $1 - t0; want = f0 * (-1 - sin(2 * 3.141592653589793 * f * t - 3.141592653589793 / 2));
             d = $3 - want; if (d < 0) d = -d; if (d > 1e-6 * f0) bad++; if ($4 != 4 * $3) bad++ }
        END { exit bad > 0 }' postProcessing/runCyclic/samples.csv || fail "the load column is not F0 (-1 - sin(2 pi f t - pi/2))"
@@ -107,18 +113,22 @@ read -r tension shear < <(awk -F, 'END { print $7, $8 }' postProcessing/runCycli
 # lateral push: the parts sum to the total, and halving the rate changes the resistance by less than
 # 20 %. On this small bed a contact that starts hits with a force of about v sqrt(k m) (6 N at 6 mm/s
 # for a 20 g particle), as large as the resistance itself, so the check needs slow pushes: 0.4 mm at
-# 6.25 and 3.125 mm/s, reported at 0.2 mm (measured: 3.21 N and 2.79 N, 13 %; see doc/loadTests.md)
-push=("$bin/pushLateral" -case . -threads 2 -overwrite "${test[@]}" -set push.displacement=0.0004 -set report.displacement=0.0002
+# 6.25 and 3.125 mm/s, reported at 0.2 mm (measured: 3.21 N and 2.79 N, 13 %; see doc/loadTests.md).
+push=("$bin/pushLateral" -case . -threads "${BDEM_TEST_THREADS:-2}" -overwrite "${test[@]}" -set push.displacement=0.0004 -set report.displacement=0.0002
       -set report.window=0.0002 -set push.samples=40)
-"${push[@]}" -set push.rate=0.00625 > log.push 2>&1 || fail "pushLateral failed: $(tail -5 log.push)"
+"${push[@]}" -set push.rate=$pushRate > log.push 2>&1 || fail "pushLateral failed: $(tail -5 log.push)"
 awk -F, 'NR > 1 { d = $8; if (d < 0) d = -d; t = $3; if (t < 0) t = -t; if (d > 1e-9 * t + 1e-9) bad++ } END { exit bad > 0 }' \
   postProcessing/pushLateral/resistance.csv || fail "the resistance parts do not sum to the push force"
 fast=$(awk -F, 'NR == 2 { print $2 }' postProcessing/pushLateral/summary.csv)
-"${push[@]}" -set push.rate=0.003125 > log.pushSlow 2>&1 || fail "the slower push failed: $(tail -5 log.pushSlow)"
-slow=$(awk -F, 'NR == 2 { print $2 }' postProcessing/pushLateral/summary.csv)
-echo "resistance at 0.2 mm: $fast N at 6.25 mm/s, $slow N at 3.125 mm/s"
-awk -v a="$fast" -v b="$slow" 'BEGIN { d = (a - b) / b; if (d < 0) d = -d; exit !(d < 0.2) }' ||
-  fail "halving the push rate changed the resistance by 20 % or more ($fast N against $slow N)"
+if [ "$sanitizers" = 1 ]; then
+  echo "under the sanitizers: the push rate comparison is left to the Release pass"
+else
+  "${push[@]}" -set push.rate=0.003125 > log.pushSlow 2>&1 || fail "the slower push failed: $(tail -5 log.pushSlow)"
+  slow=$(awk -F, 'NR == 2 { print $2 }' postProcessing/pushLateral/summary.csv)
+  echo "resistance at 0.2 mm: $fast N at 6.25 mm/s, $slow N at 3.125 mm/s"
+  awk -v a="$fast" -v b="$slow" 'BEGIN { d = (a - b) / b; if (d < 0) d = -d; exit !(d < 0.2) }' ||
+    fail "halving the push rate changed the resistance by 20 % or more ($fast N against $slow N)"
+fi
 # rigid particles for the push (breakage not measured): the clusters come back in the written state,
 # with every bond as it was, and the face split still sums to the push force
 "${push[@]}" -set push.rate=0.05 -set push.particles=rigid > log.pushRigid 2>&1 || fail "the rigid push failed: $(tail -5 log.pushRigid)"

@@ -21,7 +21,7 @@ for f in system/generateGradationDict system/packBedDict system/placeSleeperDict
 run() {
   local tool="$1"
   shift
-  "$bin/$tool" -case "$c" "${half[@]}" -threads 2 "$@" >"$c/log.$tool" 2>&1 || { tail "$c/log.$tool"; fail "$tool on the half model"; exit 1; }
+  "$bin/$tool" -case "$c" "${half[@]}" -threads "${BDEM_TEST_THREADS:-2}" "$@" >"$c/log.$tool" 2>&1 || { tail "$c/log.$tool"; fail "$tool on the half model"; exit 1; }
   grep "finished in" "$c/log.$tool"
 }
 # scene FIELD STAGE: one value of checkStage --print-scene

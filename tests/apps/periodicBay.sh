@@ -21,7 +21,7 @@ touch "$c/system/generateGradationDict" "$c/system/packBedDict" "$c/constant/mat
   >/dev/null || { echo "FAIL: generateGradation"; exit 1; }
 # loose targets and no plate: this checks the periodic bay, not the packing (the engine's tests check
 # that wrapping bodies give the same bytes for any thread count)
-"$bin/packBed" -case "$c" "${small[@]}" -threads 2 -set compaction.control=none -set rain.ratio=0.3 \
+"$bin/packBed" -case "$c" "${small[@]}" -threads "${BDEM_TEST_THREADS:-2}" -set compaction.control=none -set rain.ratio=0.3 \
   -set relax.ratio=0.3 >"$c/log" 2>&1 || { tail "$c/log"; echo "FAIL: packBed with periodic ends"; exit 1; }
 grep "finished in" "$c/log"
 scene=$("$bin/checkStage" "$c/stages/packBed" --print-scene) || fail "the periodic bed does not load: $scene"
@@ -46,7 +46,7 @@ fastenerOffset = 0.01
 EOF
 : > "$c/system/placeSleeperDict"
 # run.stepLimit = bound here, after packBed's spectral: the tool's own choice goes over its input stage's
-"$bin/placeSleeper" -case "$c" "${small[@]}" -set run.stepLimit=bound -threads 2 -set sleeper.sphereRadius=0.004 \
+"$bin/placeSleeper" -case "$c" "${small[@]}" -set run.stepLimit=bound -threads "${BDEM_TEST_THREADS:-2}" -set sleeper.sphereRadius=0.004 \
   -set fill.ratio=0.3 -set relax.ratio=0.3 -set run.kineticDecay=0.3 >"$c/log.place" 2>&1 ||
   { tail "$c/log.place"; fail "placeSleeper on the periodic bed"; }
 grep "finished in" "$c/log.place"

@@ -16,13 +16,13 @@ mkdir -p "$work/case/stages"
 cp -r "$source/constant" "$source/system" "$work/case/"
 cp -r "$source/stages/generateGradation" "$source/stages/packBed" "$work/case/stages/"
 cd "$work/case" || exit 1
-short=(-set run.preset=test -threads 2 -set relax.ratio=1 -set relax.maxTime=0.5 -set run.kineticDecay=0.9)
+short=(-set run.preset=test -threads "${BDEM_TEST_THREADS:-2}" -set relax.ratio=1 -set relax.maxTime=0.5 -set run.kineticDecay=0.9)
 for path in "-set fill.maxTime=0.001" "-set relax.particles=bonded -set relax.densityScaling=4" \
             "-set relax.particles=bonded -set relax.densityScaling=4 -set removal.rule=anySphere"; do
   read -r -a extra <<<"$path"
   expect 0 "^End" -- "$bin/placeSleeper" -case . -overwrite "${short[@]}" "${extra[@]}"
   "$bin/checkStage" stages/placeSleeper > "$work/check" 2>&1 || fail "placeSleeper $path: the stage does not load: $(cat "$work/check")"
-  "$bin/voidSleeper" -case . -overwrite -set run.preset=test -threads 2 -set relax.ratio=1 -set relax.maxTime=0.5 \
+  "$bin/voidSleeper" -case . -overwrite -set run.preset=test -threads "${BDEM_TEST_THREADS:-2}" -set relax.ratio=1 -set relax.maxTime=0.5 \
     -set run.kineticDecay=0.9 > "$work/log.void" 2>&1 || fail "voidSleeper after placeSleeper $path failed: $(tail -3 "$work/log.void")"
 done
 [ "$failures" = 0 ] && echo "sleeper paths: all ended with a stage that loads"

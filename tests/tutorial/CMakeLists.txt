@@ -21,3 +21,8 @@ set_tests_properties(tutorial.compareCases PROPERTIES LABELS tutorial TIMEOUT 12
 add_test(NAME tutorial.paraviewOpens COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraviewOpens.sh ${BDEM_TUTORIAL_WORK})
 set_tests_properties(tutorial.paraviewOpens PROPERTIES LABELS tutorial TIMEOUT 1800 RESOURCE_LOCK tutorialRuns
                      DEPENDS tutorial.compareCases FIXTURES_REQUIRED tutorialBed SKIP_RETURN_CODE 77)
+add_test(NAME tutorial.paraviewPictures
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paraviewPictures.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/bin
+                 ${BDEM_TUTORIAL_WORK})
+set_tests_properties(tutorial.paraviewPictures PROPERTIES LABELS tutorial TIMEOUT 1800 RESOURCE_LOCK tutorialRuns
+                     DEPENDS tutorial.compareCases FIXTURES_REQUIRED tutorialBed SKIP_RETURN_CODE 77 PROCESSORS 2)

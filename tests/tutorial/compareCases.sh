@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # compareCases.sh WORK_DIR: after the four tutorial tests, tutorials/compareCases puts the cases side by
-# side: summary.csv has one finite row per case, and the report and the figure-style plots are written.
+# side: summary.csv has one finite row per case, and the report and the figure-style plots are written
+# (the pictures: tutorial.paraviewPictures).
 set -uo pipefail
 work="$1"
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 cd "$work/tutorials" || exit 1
-./compareCases "$work/results" || { echo "FAIL: compareCases exited $?"; exit 1; }
+BDEM_PICTURES=0 ./compareCases "$work/results" || { echo "FAIL: compareCases exited $?"; exit 1; }
 [ "$(tail -n +2 "$work/results/summary.csv" | wc -l)" = 4 ] || fail "summary.csv does not have a row for each of the four cases"
 tail -n +2 "$work/results/summary.csv" | grep -iE '(^|,)(-?nan|-?inf)(,|$)' >/dev/null && fail "summary.csv holds a non-finite value"
 [ -s "$work/results/report.md" ] || fail "report.md missing"
@@ -19,7 +20,7 @@ fi
 commit="$work/tutorials/endsHanging/postProcessing/runCyclic/commit"
 cp "$commit" "$work/commit.saved"
 sed -i 's/^stageInfoChecksum = .*/stageInfoChecksum = 0000000000000000/' "$commit"
-out=$(./compareCases "$work/resultsWithout" 2>&1) || fail "compareCases failed with one case's results not committed: $out"
+out=$(BDEM_PICTURES=0 ./compareCases "$work/resultsWithout" 2>&1) || fail "compareCases failed with one case's results not committed: $out"
 cp "$work/commit.saved" "$commit"
 grep -q "endsHanging: postProcessing/runCyclic or pushLateral is not the result of the committed stage" <<<"$out" ||
   fail "compareCases did not say it left out the uncommitted results: $out"

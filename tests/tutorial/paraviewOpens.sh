@@ -7,11 +7,8 @@ set -uo pipefail
 work="$1"
 here=$(cd "$(dirname "$0")" && pwd)
 root=${BDEM_PARAVIEW_ROOT:-/var/tmp/pvroot}
-# a root still being made (by .ci/run, in the background) is waited for
-waited=0
-while [ -f "$root/.building" ] && kill -0 "$(cat "$root/.building" 2>/dev/null)" 2>/dev/null && [ "$waited" -lt 1500 ]; do
-  sleep 10; waited=$((waited + 10))
-done
+. "$here/../support/paraview.sh"
+paraviewFound "$root"
 if [ -x "$root/usr/bin/pvpython" ] && [ -f "$root/.ready" ]; then
   data="$root/tmp/bdemParaviewCheck.$$"
   inside="/tmp/bdemParaviewCheck.$$"
