@@ -18,8 +18,7 @@ import sys
 
 from paraview.simple import (AppendAttributes, Calculator, Clip, ColorBy, CreateView, Glyph,
                              GetActiveViewOrCreate, GetColorTransferFunction, GetScalarBar, Hide,
-                             PVDReader, Render, SaveScreenshot,
-                             SetActiveSource, Show, Text, Threshold, XMLPolyDataReader)
+                             PVDReader, Render, SaveScreenshot, Show, Text, Threshold, XMLPolyDataReader)
 from paraview import servermanager
 
 TOOLS = ["generateGradation", "packBed", "placeSleeper", "voidSleeper", "runCyclic", "pushLateral"]
@@ -113,7 +112,8 @@ def loadStage(tool, folder, before):
     stage = {"tool": tool, "folder": folder}
     stage["spheresRaw"] = polyData(os.path.join(folder, "spheres.vtp"), tool + "/spheres.vtp")
     stage["moved"] = withDisplacement(stage["spheresRaw"], before, tool + "/displacement")
-    stage["spheres"] = asSpheres(stage["moved"] or stage["spheresRaw"], tool + "/spheres")
+    shown = stage["moved"] if stage["moved"] is not None else stage["spheresRaw"]
+    stage["spheres"] = asSpheres(shown, tool + "/spheres")
     for part in ["bonds", "contacts", "walls", "sleeper", "voids", "zone", "breaks"]:
         stage[part] = polyData(os.path.join(folder, part + ".vtp"), "%s/%s.vtp" % (tool, part))
     if stage["contacts"] is not None:
@@ -138,8 +138,8 @@ def loadCase(case):
         stages.append(stage)
         before = stage["spheresRaw"]
         print("STAGE %s spheres %d bonds %d contacts %d walls %d" % (
-            tool, points(stage["spheresRaw"]), cells(stage["bonds"]) if stage["bonds"] else 0,
-            cells(stage["contacts"]) if stage["contacts"] else 0, cells(stage["walls"]) if stage["walls"] else 0))
+            tool, points(stage["spheresRaw"]), *[cells(stage[p]) if stage[p] is not None else 0
+                                                 for p in ("bonds", "contacts", "walls")]))
     breaks = polyData(os.path.join(case, "stages", "analyseBreakage", "breaks.vtp"), "analyseBreakage/breaks.vtp")
     series = os.path.join(case, "stages", "runCyclic", "snapshots.pvd")
     snapshots = None
@@ -168,7 +168,7 @@ def colourSpheres(display, stage, colour, view):
     if colour == "displacement" and stage["moved"] is not None:
         scalarBar(display, view, "displacementMagnitude", "displacement in the stage [m]")
     elif colour == "force":
-        scalarBar(display, view, "force", "contact force on the sphere [N]")
+        scalarBar(display, view, "force", "force on the sphere [N]")
 
 
 def scalarBar(display, view, array, title):
@@ -237,7 +237,8 @@ def bedBounds(stage):
 # view: ParaView's own reset would frame the walls too, which are planes far larger than the bed.
 def placeCamera(view, bounds, direction, up=(0, 0, 1)):
     centre = [0.5 * (bounds[2 * k] + bounds[2 * k + 1]) for k in range(3)]
-    # builtins': pvpython's namespace holds a max() of its numpy interface
+    # builtins': this script shares pvpython's main namespace with what ParaView runs there (a Programmable
+    # Filter's numpy imports once replaced max())
     diagonal = math.sqrt(builtins.sum((bounds[2 * k + 1] - bounds[2 * k]) ** 2 for k in range(3)))
     length = math.sqrt(builtins.sum(d * d for d in direction))
     distance = 0.45 * diagonal / math.tan(math.radians(0.5 * view.CameraViewAngle))
