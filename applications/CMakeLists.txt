@@ -1,6 +1,6 @@
-add_library(bdem_apps_common STATIC common/CaseDictionaries.cpp common/StageReports.cpp)
+add_library(bdem_apps_common STATIC common/CaseDictionaries.cpp common/CheckpointFolder.cpp common/StageReports.cpp)
 target_include_directories(bdem_apps_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(bdem_apps_common PUBLIC bdem::config bdem::ballast bdem::geometry bdem::caseio)
+target_link_libraries(bdem_apps_common PUBLIC bdem::config bdem::ballast bdem::geometry bdem::caseio bdem::tool)
 bdem_set_warnings(bdem_apps_common)
 
 add_subdirectory(generateGradation)

@@ -1,6 +1,8 @@
 // pushLateral: the quasi-static lateral push of the sleeper along its length; the ballast's resistance
-// against displacement, split into base, crib and shoulder, and its value at the report displacement.
+// against displacement, split into base, crib and shoulder, and its value at the report displacement;
+// checkpoints that -resume continues from, bit for bit.
 #include "CaseDictionaries.h"
+#include "CheckpointFolder.h"
 #include "StageReports.h"
 
 #include "bdem/ballast/LoadTests.h"
@@ -31,6 +33,8 @@ const config::Schema& pushLateralDict() {
             .choice("push.particles", "bonded", {"bonded", "rigid"},
                     "ballast particles as bonded clusters (bonds can break) or as rigid clumps (cheaper; no breakage)")
             .real("run.timeStepSafety", defaults.timeStepSafety, openRange(0, 1), "time step as a fraction of the critical one [-]")
+            .integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e6),
+                     "samples between checkpoints that -resume continues from; 0: none [-]")
             .real("report.displacement", defaults.reportAt, openRange(0, 1), "displacement at which the resistance is reported [m]")
             .real("report.window", defaults.reportWindow, positive(),
                   "the reported resistance is the mean of the samples within this span around report.displacement [m]");
@@ -49,6 +53,7 @@ ballast::LateralSettings readSettings(tool::Context& ctx) {
     s.samples = static_cast<int>(d.integer("push.samples"));
     s.rigidParticles = d.choice<bool>("push.particles", {{"rigid", true}, {"bonded", false}});
     s.timeStepSafety = d.real("run.timeStepSafety");
+    s.checkpointEvery = static_cast<int>(d.integer("output.checkpointEvery"));
     s.reportAt = d.real("report.displacement");
     s.reportWindow = d.real("report.window");
     if (s.reportAt + 0.5 * s.reportWindow > s.finalDisplacement)
@@ -86,6 +91,18 @@ void writeReport(const std::filesystem::path& folder, const ballast::LateralResu
     Log::instance().line(line);
 }
 
+/// The push's checkpoints, in the work folder that is kept until the stage is written.
+class PushCheckpoints : public ballast::LateralOutput {
+public:
+    explicit PushCheckpoints(apps::CheckpointFolder& folder) : folder_(folder) {}
+    void checkpoint(int sample, const core::State& state, const ballast::LateralRecord& record) override {
+        folder_.checkpoint("sample", sample, state, record);
+    }
+
+private:
+    apps::CheckpointFolder& folder_;
+};
+
 void push(tool::Context& ctx) {
     const ballast::LateralSettings settings = readSettings(ctx);
     caseio::StateExtras extras;
@@ -95,7 +112,17 @@ void push(tool::Context& ctx) {
     ballast::storeSleeper(sleeper, extras.numbers);
 
     caseio::StageWriter stage(ctx.caseDirectory(), "pushLateral", ctx.overwrite());
-    const ballast::LateralResult result = ballast::pushLateral(input, sleeper, settings);
+    apps::CheckpointFolder folder(ctx.caseDirectory().root() / "stages" / ".pushLateral.work", extras);
+    PushCheckpoints checkpoints(folder);
+    ballast::LateralRecord record;
+    caseio::StateExtras saved;
+    const std::optional<core::State> resumed = folder.resumeOrStart(ctx, saved);
+    if (resumed) {
+        record = ballast::LateralRecord::load(saved.numbers, folder.folder().string());
+        Log::instance().line("  " + std::to_string(record.samples.size()) + " of " + std::to_string(settings.samples) + " samples done");
+    }
+    const ballast::LateralResult result =
+        ballast::pushLateral(input, sleeper, settings, record, &checkpoints, resumed ? &*resumed : nullptr);
 
     caseio::writeState(stage.folder(), result.state, extras);
     const geometry::Solid now = sleeper.solid(result.state);
@@ -105,6 +132,7 @@ void push(tool::Context& ctx) {
     info.set("resistanceAtReport", formatNumber(result.atReport.total));
     info.set("end", tool::timestamp());
     stage.commit(info);
+    std::filesystem::remove_all(folder.folder());
 }
 
 } // namespace
@@ -115,6 +143,6 @@ int main(int argc, char** argv) {
                               "voidSleeper",
                               "pushLateral",
                               {&pushLateralDict()},
-                              false};
+                              true};
     return tool::run(argc, argv, spec, push);
 }

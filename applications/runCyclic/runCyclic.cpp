@@ -2,6 +2,7 @@
 // with settlement, contact forces, breakage, energy and monitor particles recorded; snapshots as a .pvd
 // series; checkpoints that -resume continues from, bit for bit.
 #include "CaseDictionaries.h"
+#include "CheckpointFolder.h"
 #include "CyclicReports.h"
 
 #include "bdem/ballast/LoadTests.h"
@@ -96,49 +97,18 @@ ballast::CyclicSettings readSettings(tool::Context& ctx, const geometry::BedSect
     return s;
 }
 
-/// The work folder of a run in progress: snapshots and checkpoints, kept until the stage is written so a
-/// killed run can be resumed. A checkpoint is written under a temporary name, renamed, and only then
-/// named in `latest`; the one before is removed after that, so `latest` always names a whole one.
-class WorkFolder : public ballast::CyclicOutput {
+/// The run's snapshots and checkpoints, in the work folder that is kept until the stage is written.
+class CyclicWork : public ballast::CyclicOutput {
 public:
-    WorkFolder(fs::path folder, caseio::StateExtras extras) : folder_(std::move(folder)), extras_(std::move(extras)) {}
-
-    void startAfresh(const std::string& identity) {
-        fs::remove_all(folder_);
-        fs::create_directories(folder_ / "snapshots");
-        caseio::writeFileAtomically(folder_ / "identity", identity);
-    }
-
-    /// The checkpoint to resume from, or empty when there is none.
-    std::string latest() const {
-        std::ifstream in(folder_ / "latest");
-        std::string name;
-        in >> name;
-        return name.empty() || !fs::is_directory(folder_ / name) ? std::string() : name;
-    }
-
-    /// The settings and input the checkpoints were made with (Context::runIdentity).
-    std::string identity() const {
-        std::ifstream in(folder_ / "identity", std::ios::binary);
-        return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    }
-
-    core::State resume(caseio::StateExtras& extras) const { return caseio::readState(folder_ / latest(), &extras); }
+    explicit CyclicWork(apps::CheckpointFolder& folder) : folder_(folder) {}
 
     void snapshot(int cycle, const core::Simulation& sim) override {
-        writeFolder(folder_ / "snapshots" / snapshotName(cycle), sim.saveState(), {});
+        fs::create_directories(snapshots());
+        apps::CheckpointFolder::writeFolder(snapshots() / snapshotName(cycle), sim.saveState(), {});
     }
 
     void checkpoint(int cycle, const core::State& state, const ballast::CyclicRecord& record) override {
-        caseio::StateExtras extras = extras_;
-        record.store(extras.numbers);
-        char name[40];
-        std::snprintf(name, sizeof name, "checkpoint_%06d", cycle);
-        const std::string previous = latest();
-        writeFolder(folder_ / name, state, extras);
-        caseio::writeFileAtomically(folder_ / "latest", std::string(name) + "\n");
-        if (!previous.empty() && previous != name) fs::remove_all(folder_ / previous);
-        Log::instance().line("checkpoint after cycle " + std::to_string(cycle) + ": " + (folder_ / name).string());
+        folder_.checkpoint("cycle", cycle, state, record);
     }
 
     static std::string snapshotName(int cycle) {
@@ -146,19 +116,10 @@ public:
         std::snprintf(name, sizeof name, "cycle_%06d", cycle);
         return name;
     }
-    const fs::path& folder() const { return folder_; }
+    fs::path snapshots() const { return folder_.folder() / "snapshots"; }
 
 private:
-    static void writeFolder(const fs::path& target, const core::State& state, const caseio::StateExtras& extras) {
-        const fs::path temp = target.string() + ".tmp";
-        fs::remove_all(temp);
-        caseio::writeState(temp, state, extras);
-        fs::remove_all(target);
-        caseio::renameStep(temp, target);
-    }
-
-    fs::path folder_;
-    caseio::StateExtras extras_;
+    apps::CheckpointFolder& folder_;
 };
 
 void runCyclicLoad(tool::Context& ctx) {
@@ -170,30 +131,15 @@ void runCyclicLoad(tool::Context& ctx) {
     inputExtras.numbers.erase("cyclicStart"); // a run from an earlier runCyclic stage starts its own record
 
     caseio::StageWriter stage(ctx.caseDirectory(), "runCyclic", ctx.overwrite());
-    WorkFolder work(ctx.caseDirectory().root() / "stages" / ".runCyclic.work", inputExtras);
-    const std::string identity = ctx.runIdentity();
+    apps::CheckpointFolder folder(ctx.caseDirectory().root() / "stages" / ".runCyclic.work", inputExtras);
+    CyclicWork work(folder);
     ballast::CyclicRecord record;
     core::State start = input;
-    Log& log = Log::instance();
-    const std::string found = work.latest();
-    if (ctx.resume() && !found.empty()) {
-        const std::string changed = tool::resumeMismatch(work.identity(), identity);
-        if (!changed.empty())
-            throw InputError("-resume: the checkpoint " + (work.folder() / found).string() +
-                             " was made with other settings or input (" + changed +
-                             "); resume with the settings it was made with, or start again with -overwrite");
-        caseio::StateExtras saved;
-        start = work.resume(saved);
-        record = ballast::CyclicRecord::load(saved.numbers, work.folder().string());
-        log.line("resuming from " + found + " (" + std::to_string(record.cyclesDone) + " cycles done)");
-    } else {
-        if (ctx.resume()) log.line("no checkpoint to resume from in " + work.folder().string() + "; starting from cycle 0");
-        if (!found.empty() && !ctx.overwrite())
-            throw OverwriteRefused("an earlier run left the checkpoint " + (work.folder() / found).string() +
-                                   "; it is kept. Continue it with -resume, or start again with -overwrite "
-                                   "(which deletes it)");
-        if (!found.empty()) log.line("-overwrite: deleting the earlier run's checkpoint " + found + " and starting from cycle 0");
-        work.startAfresh(identity);
+    caseio::StateExtras saved;
+    if (std::optional<core::State> resumed = folder.resumeOrStart(ctx, saved)) {
+        start = std::move(*resumed);
+        record = ballast::CyclicRecord::load(saved.numbers, folder.folder().string());
+        Log::instance().line("  " + std::to_string(record.cyclesDone) + " cycles done");
     }
     Stopwatch clock;
     const int cyclesBefore = record.cyclesDone;
@@ -205,7 +151,7 @@ void runCyclicLoad(tool::Context& ctx) {
     extras.numbers["cyclicSettings"] = {settings.frequency, static_cast<double>(settings.cycles)};
     caseio::writeState(stage.folder(), final, extras);
     apps::writeCyclicReports(stage.reports(), record, settings, final, wallPerCycle);
-    apps::linkSnapshots(work.folder() / "snapshots", stage.folder(), record);
+    apps::linkSnapshots(work.snapshots(), stage.folder(), record);
     auto& info = ctx.stageInfo();
     const auto& lastCycle = record.cycles.back();
     info.set("cycles", std::to_string(settings.cycles));
@@ -215,7 +161,7 @@ void runCyclicLoad(tool::Context& ctx) {
     info.set("wallTimePerCycle", formatNumber(wallPerCycle));
     info.set("end", tool::timestamp());
     stage.commit(info);
-    fs::remove_all(work.folder());
+    fs::remove_all(folder.folder());
 }
 
 } // namespace

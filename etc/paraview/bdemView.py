@@ -397,6 +397,8 @@ def showChosen(stages, options, view):
     colour = options["colour"]
     if colour == "displacement" and stage["moved"] is None:
         colour = "particle (no displacement: the stage does not keep its input's spheres)"
+    # what the view is really coloured by, so that a script (and the test) sees a fallback
+    print("COLOUR %s %s" % (stage["tool"], colour.split(" ")[0]))
     caption(view, "%s: %d spheres, coloured by %s" % (stage["tool"], points(stage["spheresRaw"]), colour))
     Render(view)
 

@@ -61,3 +61,7 @@ if(BDEM_SANITIZE)
                        ENVIRONMENT "BDEM_TEST_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
   set_tests_properties(apps.sleeperInput apps.damageCorpus PROPERTIES RESOURCE_LOCK "")
 endif()
+
+# tutorials/Allrun's way of running the support cases side by side, on stand-in cases (about 4 s)
+add_test(NAME apps.sideBySide COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sideBySide.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(apps.sideBySide PROPERTIES LABELS apps TIMEOUT 120)

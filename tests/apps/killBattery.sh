@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # A SIGKILL at each rename of each tool's commit (the stage's two renames and the two that publish its
-# postProcessing folder), at runCyclic's checkpoints and snapshots, and at every rename of the tools that
-# do not simulate (their file writes too), on a copy of the normal tutorial after its -test run
+# postProcessing folder), at runCyclic's and pushLateral's checkpoints (and runCyclic's snapshots), and
+# at every rename of the tools that do not simulate (their file writes too), on a copy of the normal
+# tutorial after its -test run
 # (the tutorialBed fixture). Every tool runs with -overwrite over its existing stage, the path that has
 # the most renames. The kill points come from the product's own rename function (BDEM_RENAME_TRACE lists
 # them, BDEM_KILL_AT_RENAME=N kills before the Nth). After each kill:
 #   - the next tool to start (here one given a bad -set, so it stops right after its recovery) leaves the
 #     killed tool's stage whole: the old one or the new one, never none, and its postProcessing folder is
 #     that stage's (same commit id); no other stage changed; nothing temporary is left;
-#   - the killed tool run again (runCyclic with -resume) ends with the same state as an uninterrupted run.
+#   - the killed tool run again (runCyclic and pushLateral with -resume) ends with the same state as an
+#     uninterrupted run.
 # Usage: killBattery.sh BIN_DIR WORK_DIR [TOOL...]   (default: every tool, or those in $BDEM_KILL_TOOLS)
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -35,7 +37,8 @@ fastArgs() {
                   "-set relax.maxTime=0.5 -set packing.kineticDecay=0.9" ;;
     placeSleeper) echo "-set fill.maxTime=0.01 -set relax.ratio=1 -set relax.maxTime=0.5 -set run.kineticDecay=0.9" ;;
     runCyclic) echo "-set load.frequency=1000 -set load.cycles=2 -set output.samplesPerCycle=4" ;;
-    pushLateral) echo "-set push.displacement=0.0002 -set report.displacement=0.0001 -set report.window=0.0001 -set push.samples=10" ;;
+    pushLateral) echo "-set push.displacement=0.0002 -set report.displacement=0.0001 -set report.window=0.0001 -set push.samples=10" \
+                      "-set output.checkpointEvery=3" ;;
   esac
 }
 # a stage's content, for comparing runs: its state checksums (or its file digests, for stages without one)
@@ -47,7 +50,7 @@ total=0
 for tool in "${tools[@]}"; do
   read -r -a extra <<<"$(fastArgs "$tool")"
   run=("$bin/$tool" -case . -overwrite "${test[@]}" "${extra[@]}")
-  [ "$tool" = runCyclic ] && run+=(-resume)
+  case "$tool" in runCyclic|pushLateral) run+=(-resume) ;; esac
   # the uninterrupted reference, listing its renames
   rm -rf "$work/case" && cp -r "$work/pristine" "$work/case" && cd "$work/case" || exit 1
   oldContent=$(content "stages/$tool")
@@ -84,16 +87,16 @@ for tool in "${tools[@]}"; do
     leftovers=$(ls -a stages postProcessing | grep -E '\.(old|partial|tmp)-' | tr '\n' ' ')
     [ -z "$leftovers" ] || fail "$tool: rename $k/$renames: left after recovery: $leftovers"
     # and the killed tool, run again, completes as the uninterrupted run did: after every kill for the quick
-    # tools and runCyclic (which resumes), for the others after the kill between the commit's two renames
+    # tools and those that resume, for the others after the kill between the commit's two renames
     case "$tool" in
-      generateGradation|voidSleeper|analyseBreakage|runCyclic) ;;
+      generateGradation|voidSleeper|analyseBreakage|runCyclic|pushLateral) ;;
       *) [ "$(sed -n "${k}p" "$work/trace")" = "$k ./stages/$tool" ] || continue ;;
     esac
     "${run[@]}" > "$work/log.again" 2>&1 || { fail "$tool: rename $k/$renames: the run after the kill failed: $(tail -3 "$work/log.again")"; continue; }
     [ "$(content "stages/$tool")" = "$newContent" ] || fail "$tool: rename $k/$renames: the run after the kill differs from the uninterrupted one"
     [ "$(commitOf "postProcessing/$tool/commit")" = "$(commitOf "stages/$tool/stageInfo")" ] ||
       fail "$tool: rename $k/$renames: postProcessing/$tool does not belong to the stage after the run again"
-    [ ! -e stages/.runCyclic.work ] || fail "$tool: rename $k/$renames: the runCyclic work folder is left after the run"
+    [ ! -e "stages/.$tool.work" ] || fail "$tool: rename $k/$renames: the $tool work folder is left after the run"
   done
   rm -f "$work/trace"
   echo "$tool: killed at $count of its $renames renames"

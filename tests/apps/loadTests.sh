@@ -8,7 +8,8 @@
 #   - the applied load in samples.csv is the formula's; analyseBreakage counts what the engine's
 #     per-mode counters say (the quasi-static floor balance is tests/unit/ballast/LoadTestsTest.cpp);
 #   - the lateral resistance parts sum to the push force, and halving the rate moves it by less than 20 %;
-#   - a push with rigid particles writes the clusters back unchanged.
+#   - a push with rigid particles writes the clusters back unchanged, and killed and resumed it ends
+#     bit-identical to an uninterrupted push.
 # Usage: loadTests.sh BIN_DIR WORK_DIR
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -61,13 +62,19 @@ rm -rf stages/runCyclic postProcessing/runCyclic
 
 # killed at a random moment between a fifth and four fifths of the reference's wall time (so before it
 # ends on a fast machine too), resumed until it finishes
+# killAfter SECONDS LOG COMMAND...: run COMMAND with its output in LOG and SIGKILL it after SECONDS
+killAfter() {
+  local seconds="$1" log="$2" pid
+  shift 2
+  "$@" > "$log" 2>&1 &
+  pid=$!
+  sleep "$seconds"
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
+  echo "killed after $seconds s: $(grep -c '^checkpoint after' "$log") checkpoint(s) written"
+}
 seconds=${BDEM_KILL_AFTER:-$(awk -v s=$RANDOM -v t="$referenceSeconds" 'BEGIN { srand(s); printf "%.1f", t * (0.2 + 0.6 * rand()) }')}
-"${cyclic[@]}" > log.killed 2>&1 &
-pid=$!
-sleep "$seconds"
-kill -9 "$pid" 2>/dev/null
-wait "$pid" 2>/dev/null
-echo "killed after $seconds s: $(grep -c '^checkpoint after' log.killed) checkpoint(s) written"
+killAfter "$seconds" log.killed "${cyclic[@]}"
 # what a kill during a checkpoint or snapshot write leaves behind
 if [ -d stages/.runCyclic.work ]; then
   mkdir -p stages/.runCyclic.work/checkpoint_000002.tmp stages/.runCyclic.work/snapshots/cycle_000003.tmp
@@ -130,8 +137,33 @@ else
     fail "halving the push rate changed the resistance by 20 % or more ($fast N against $slow N)"
 fi
 # rigid particles for the push (breakage not measured): the clusters come back in the written state,
-# with every bond as it was, and the face split still sums to the push force
-"${push[@]}" -set push.rate=0.05 -set push.particles=rigid > log.pushRigid 2>&1 || fail "the rigid push failed: $(tail -5 log.pushRigid)"
+# with every bond as it was, and the face split still sums to the push force. With a checkpoint every 4
+# samples, killed at a random moment and resumed, it ends as the uninterrupted push did (the rigid form
+# is made again from the input on resume).
+rigidPush=()
+for a in "${push[@]}"; do [ "$a" = -overwrite ] || rigidPush+=("$a"); done
+rigidPush+=(-set push.rate=0.05 -set push.particles=rigid -set output.checkpointEvery=4)
+started=$(date +%s.%N)
+"${rigidPush[@]}" -overwrite > log.pushRigid 2>&1 || fail "the rigid push failed: $(tail -5 log.pushRigid)"
+pushSeconds=$(awk -v a="$started" -v b="$(date +%s.%N)" 'BEGIN { print b - a }')
+mkdir -p referencePush
+cp stages/pushLateral/*.vtp postProcessing/pushLateral/resistance.csv referencePush/
+rm -rf stages/pushLateral postProcessing/pushLateral
+seconds=$(awk -v s=$RANDOM -v t="$pushSeconds" 'BEGIN { srand(s); printf "%.1f", t * (0.3 + 0.5 * rand()) }')
+killAfter "$seconds" log.pushKilled "${rigidPush[@]}"
+if [ -s stages/.pushLateral.work/latest ]; then
+  kept=$(cat stages/.pushLateral.work/latest)
+  expect 3 "checkpoint.*is kept.*-resume" -- "${rigidPush[@]}"
+  expect 1 "push.rate: 0.05 at the checkpoint, 0.06 now" -- "${rigidPush[@]}" -resume -set push.rate=0.06
+  [ -d "stages/.pushLateral.work/$kept" ] || fail "a refused resume of the push deleted the checkpoint $kept"
+fi
+"${rigidPush[@]}" -resume > log.pushResumed 2>&1 || fail "pushLateral -resume failed: $(tail -5 log.pushResumed)"
+grep -q "resuming from\|no checkpoint to resume from" log.pushResumed || fail "the resumed push does not say where it resumed from"
+for f in referencePush/*.vtp; do
+  cmp -s "$f" "stages/pushLateral/$(basename "$f")" || fail "stages/pushLateral/$(basename "$f") differs after kill and resume"
+done
+cmp -s referencePush/resistance.csv postProcessing/pushLateral/resistance.csv || fail "the resistance curve differs after kill and resume"
+[ -d stages/.pushLateral.work ] && fail "the push's work folder was not removed after the run"
 grep -q "pushed as rigid bodies" log.pushRigid || fail "the rigid push did not convert the particles"
 [ "$("$bin/checkStage" stages/pushLateral | head -1)" = "$("$bin/checkStage" stages/voidSleeper | head -1)" ] ||
   fail "the rigid push changed the spheres, bonds or clumps of the state it wrote"

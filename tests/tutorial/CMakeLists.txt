@@ -26,3 +26,9 @@ add_test(NAME tutorial.paraviewPictures
                  ${BDEM_TUTORIAL_WORK})
 set_tests_properties(tutorial.paraviewPictures PROPERTIES LABELS tutorial TIMEOUT 1800 RESOURCE_LOCK tutorialRuns
                      DEPENDS tutorial.compareCases FIXTURES_REQUIRED tutorialBed SKIP_RETURN_CODE 77 PROCESSORS 2)
+# a tutorial's Allrun killed during runCyclic and run again resumes it (about 25 s; not under the sanitizers)
+add_test(NAME tutorial.allrunResume
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/allrunResume.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/bin
+                 ${BDEM_TUTORIAL_WORK})
+set_tests_properties(tutorial.allrunResume PROPERTIES LABELS tutorial TIMEOUT 600 RESOURCE_LOCK tutorialRuns
+                     FIXTURES_REQUIRED tutorialBed DEPENDS tutorial.normal PROCESSORS 2)

@@ -25,7 +25,7 @@ for c in normal endsHanging middleHanging endsAndMiddleHanging; do
   [ -f "$c/postProcessing/pushLateral/summary.csv" ] || continue
   cases=$((cases + 1))
   log="$out/pictures/$c.log"
-  [ -d "$out/pictures/$c" ] || { fail "$c: no pictures: $(tail -2 "$log")"; continue; }
+  [ -d "$out/pictures/$c" ] || { fail "$c: no pictures: $(grep -v "^ *$" "$log" | tail -8)"; continue; }
   for state in "$c"/stages/*/spheres.vtp; do
     tool=$(basename "$(dirname "$state")")
     grep -q "^STAGE $tool spheres [1-9]" "$log" || fail "$c: bdemView did not open stages/$tool (or read no spheres from it)"
@@ -47,6 +47,8 @@ rm -rf "$moved"
   fail "bdemView -colour displacement exited $?: $(tail -3 "$work/log.moved")"
 grep -q "PICTURE .*view.png" "$work/log.moved" && python3 "$here/../support/pngCheck.py" 640 400 "$moved/view.png" ||
   fail "bdemView -colour displacement: no picture of the view"
+grep -q "^COLOUR runCyclic displacement$" "$work/log.moved" ||
+  fail "bdemView -colour displacement fell back to another colouring: $(grep '^COLOUR' "$work/log.moved")"
 # bad options: exit 1, naming them
 expect 1 "colour pink" -- "$bin/bdemView" -case normal -png "$moved" -colour pink
 expect 1 "stage noSuchTool" -- "$bin/bdemView" -case normal -png "$moved" -stage noSuchTool

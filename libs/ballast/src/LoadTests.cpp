@@ -131,10 +131,12 @@ std::vector<std::vector<double>> unflattenRows(const std::vector<double>& flat, 
     return rows;
 }
 
+/// `writer`: the tool whose stage or checkpoint holds the numbers, for the message.
 const std::vector<double>& required(const std::map<std::string, std::vector<double>>& numbers, const std::string& key,
-                                    const std::string& where) {
+                                    const std::string& where, const char* writer = "runCyclic") {
     const auto it = numbers.find(key);
-    if (it == numbers.end()) throw InputError(where + ": '" + key + "' is missing; the stage was not written by runCyclic");
+    if (it == numbers.end())
+        throw InputError(where + ": '" + key + "' is missing; the stage was not written by " + writer);
     return it->second;
 }
 
@@ -423,15 +425,11 @@ core::State runCyclic(const core::State& state, const SleeperRecord& sleeper, co
 
 // ---- the lateral push ---------------------------------------------------------------------------------------
 
-LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper, const LateralSettings& settings) {
-    // existing clumps keep their indices in the rigid form, so the sleeper record stays valid
-    std::optional<RigidForm> rigid;
-    if (settings.rigidParticles) {
-        rigid = clustersToClumps(state);
-        Log::instance().line("push: " + std::to_string(rigid->rigid) + " ballast particles pushed as rigid bodies");
-    }
-    core::Simulation sim;
-    sim.loadState(rigid ? rigid->state : state);
+namespace {
+
+constexpr std::size_t kLateralColumns = 7;
+
+void setUpPush(core::Simulation& sim, const SleeperRecord& sleeper, const LateralSettings& settings) {
     core::Settings e = sim.settings();
     e.localDamping = settings.damping;
     e.threads = settings.threads;
@@ -440,13 +438,74 @@ LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper
     sim.setClumpDofs(c, core::FixX | core::FixY | core::FixRotation | (settings.verticalFree ? 0u : core::FixZ));
     sim.setClumpVelocity(c, Vec3(settings.rate, 0, 0), Vec3::Zero());
     sim.setAutomaticTimeStep(settings.timeStepSafety);
-    sim.rebaselineEnergy(); // the balance of this push alone, not of the stages before it
-    const Vec3 start = sim.clumpPosition(c);
-    const double startTime = sim.time(), firstStep = static_cast<double>(sim.stepCount());
+}
+
+} // namespace
+
+void LateralRecord::store(std::map<std::string, std::vector<double>>& numbers) const {
+    numbers["lateralStart"] = {startTime, startCentroid.x(), startCentroid.y(), startCentroid.z(), static_cast<double>(firstStep)};
+    std::vector<double>& flat = numbers["lateralSamples"];
+    flat.clear();
+    for (const LateralSample& s : samples)
+        flat.insert(flat.end(), {s.displacement, s.verticalDisplacement, s.total, s.base, s.crib, s.shoulder, s.top});
+}
+
+LateralRecord LateralRecord::load(const std::map<std::string, std::vector<double>>& numbers, const std::string& where) {
+    const std::vector<double>& start = required(numbers, "lateralStart", where, "pushLateral");
+    if (start.size() != 5) throw InputError(where + ": 'lateralStart' has " + std::to_string(start.size()) + " values, not 5");
+    LateralRecord r;
+    r.startTime = start[0];
+    r.startCentroid = Vec3(start[1], start[2], start[3]);
+    r.firstStep = static_cast<std::int64_t>(start[4]);
+    const std::vector<double>& flat = required(numbers, "lateralSamples", where, "pushLateral");
+    if (flat.size() % kLateralColumns != 0)
+        throw InputError(where + ": the checkpoint table 'lateralSamples' does not hold whole rows; the checkpoint is damaged");
+    for (std::size_t k = 0; k < flat.size(); k += kLateralColumns) {
+        LateralSample s;
+        s.displacement = flat[k];
+        s.verticalDisplacement = flat[k + 1];
+        s.total = flat[k + 2];
+        s.base = flat[k + 3];
+        s.crib = flat[k + 4];
+        s.shoulder = flat[k + 5];
+        s.top = flat[k + 6];
+        r.samples.push_back(s);
+    }
+    return r;
+}
+
+LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper, const LateralSettings& settings) {
+    LateralRecord record;
+    return pushLateral(state, sleeper, settings, record);
+}
+
+LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper, const LateralSettings& settings,
+                          LateralRecord& record, LateralOutput* output, const core::State* resumeFrom) {
+    // existing clumps keep their indices in the rigid form, so the sleeper record stays valid; a resumed
+    // push forms it again from the same input, for the way back to clusters at the end
+    std::optional<RigidForm> rigid;
+    if (settings.rigidParticles) {
+        rigid = clustersToClumps(state);
+        Log::instance().line("push: " + std::to_string(rigid->rigid) + " ballast particles pushed as rigid bodies");
+    }
+    const int c = sleeper.clump;
+    core::Simulation sim;
+    if (resumeFrom) {
+        sim.loadState(*resumeFrom);
+        setUpPush(sim, sleeper, settings);
+    } else {
+        sim.loadState(rigid ? rigid->state : state);
+        setUpPush(sim, sleeper, settings);
+        sim.rebaselineEnergy(); // the balance of this push alone, not of the stages before it
+        record = LateralRecord{};
+        record.startCentroid = sim.clumpPosition(c);
+        record.startTime = sim.time();
+        record.firstStep = sim.stepCount();
+    }
     LateralResult result;
     Progress progress("push [um]", settings.finalDisplacement * 1e6, settings.progressInterval);
-    for (int k = 1; k <= settings.samples; ++k) {
-        const double target = startTime + settings.finalDisplacement * k / settings.samples / settings.rate;
+    for (int k = static_cast<int>(record.samples.size()) + 1; k <= settings.samples; ++k) {
+        const double target = record.startTime + settings.finalDisplacement * k / settings.samples / settings.rate;
         for (;;) {
             const double dt = sim.timeStep();
             const double n = dt > 0 ? std::ceil((target - sim.time()) / dt - 1e-9) : 1.0;
@@ -455,8 +514,8 @@ LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper
         }
         LateralSample s;
         const Vec3 now = sim.clumpPosition(c);
-        s.displacement = now.x() - start.x();
-        s.verticalDisplacement = now.z() - start.z();
+        s.displacement = now.x() - record.startCentroid.x();
+        s.verticalDisplacement = now.z() - record.startCentroid.z();
         s.total = -sim.clumpForce(c).x();
         for (const SleeperContact& contact : sleeperContacts(sim, sleeper)) {
             const double resist = -contact.force.x();
@@ -467,12 +526,21 @@ LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper
             case SleeperFace::Top: s.top += resist; break;
             }
         }
-        result.samples.push_back(s);
+        record.samples.push_back(s);
         char text[200];
         std::snprintf(text, sizeof text, "displacement = %.3f mm  resistance = %.4g N (base %.3g, crib %.3g, shoulder %.3g)",
                       1e3 * s.displacement, s.total, s.base, s.crib, s.shoulder);
         progress.update(1e6 * s.displacement, text, k == settings.samples);
+        if (k < settings.samples && settings.checkpointEvery > 0 && k % settings.checkpointEvery == 0) {
+            // the uninterrupted push and a resumed one go on from the saved state, set up the same way,
+            // so they cannot differ by anything the state does not hold (with or without an output)
+            const core::State saved = sim.saveState();
+            if (output) output->checkpoint(k, saved, record);
+            sim.loadState(saved);
+            setUpPush(sim, sleeper, settings);
+        }
     }
+    result.samples = record.samples;
     LateralSample& mean = result.atReport;
     for (const LateralSample& s : result.samples) {
         if (std::abs(s.displacement - settings.reportAt) > 0.5 * settings.reportWindow) continue;
@@ -491,7 +559,7 @@ LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper
     const double n = static_cast<double>(result.samplesInWindow);
     for (double* v : {&mean.displacement, &mean.verticalDisplacement, &mean.total, &mean.base, &mean.crib, &mean.shoulder, &mean.top})
         *v /= n;
-    result.steps = sim.stepCount() - static_cast<std::int64_t>(firstStep);
+    result.steps = sim.stepCount() - record.firstStep;
     result.state = rigid ? clumpsBackToClusters(sim.saveState(), *rigid) : sim.saveState();
     return result;
 }

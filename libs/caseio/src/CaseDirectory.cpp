@@ -123,6 +123,22 @@ void CaseDirectory::requireStage(const std::string& name, const std::string& rea
                          "'; run the tool that makes it first (" + name + ") or name another with -from");
 }
 
+namespace {
+/// The process of this host has ended: there is no such process, or it is a zombie. A tool killed
+/// together with its parent script stays a zombie until init collects it, which can take a while, and
+/// a zombie holds nothing.
+bool processGone(long pid) {
+    if (pid <= 0) return false;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0) return errno == ESRCH;
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string line;
+    std::getline(stat, line);
+    // "pid (name) state ...": the name may hold spaces and parentheses, the state follows the last ')'
+    const std::size_t close = line.rfind(')');
+    return close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z';
+}
+} // namespace
+
 StageWriter::StageWriter(const CaseDirectory& c, const std::string& name, bool overwrite)
     : final_(c.stage(name)), published_(c.postProcessing(name)) {
     if (fs::exists(final_) && !overwrite)
@@ -136,7 +152,7 @@ StageWriter::StageWriter(const CaseDirectory& c, const std::string& name, bool o
             const std::string file = entry.path().filename().string();
             if (file.rfind(prefix, 0) != 0) continue;
             const long pid = std::strtol(file.c_str() + prefix.size(), nullptr, 10);
-            if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(entry.path());
+            if (processGone(pid)) fs::remove_all(entry.path());
         }
     fs::remove_all(temp_);
     fs::create_directories(temp_);
@@ -170,7 +186,6 @@ std::string hex64(std::uint64_t value) {
 } // namespace
 
 namespace {
-bool processGone(long pid) { return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH; }
 
 std::string thisHost() {
     char name[256] = {};

@@ -154,14 +154,20 @@ TEST(CyclicRun, ResumingFromACheckpointEndsBitIdentical) {
     EXPECT_EQ(straight.cycles, resumed.cycles);
 }
 
-TEST(LateralPush, TheFaceSplitSumsToThePushForce) {
-    const SlabOnFloor slab = slabOnFloor();
+/// 1 mm at 10 mm/s in 20 samples, reported at 0.5 mm.
+LateralSettings shortPush() {
     LateralSettings s;
     s.rate = 0.01;
     s.finalDisplacement = 0.001;
     s.reportAt = 0.0005;
     s.reportWindow = 0.0002;
     s.samples = 20;
+    return s;
+}
+
+TEST(LateralPush, TheFaceSplitSumsToThePushForce) {
+    const SlabOnFloor slab = slabOnFloor();
+    const LateralSettings s = shortPush();
     const LateralResult r = pushLateral(slab.state, slab.record, s);
     ASSERT_EQ(r.samples.size(), 20u);
     const double weight = r.state.clumpMass[0] * 9.81;
@@ -173,6 +179,55 @@ TEST(LateralPush, TheFaceSplitSumsToThePushForce) {
     // sliding on the floor: the resistance is the floor friction, mu times the weight
     EXPECT_NEAR(r.atReport.total / (0.5 * weight), 1.0, 1e-3);
     EXPECT_GT(r.samplesInWindow, 0u);
+}
+
+/// Keeps the first checkpoint of a push, as the tool's files would after a kill right after it.
+struct KeepFirstPushCheckpoint : LateralOutput {
+    void checkpoint(int sample, const core::State& state, const LateralRecord& record) override {
+        ++count;
+        if (count > 1) return;
+        firstSample = sample;
+        saved = state;
+        record.store(numbers);
+    }
+    int count = 0, firstSample = 0;
+    core::State saved;
+    std::map<std::string, std::vector<double>> numbers;
+};
+
+TEST(LateralPush, ResumingFromACheckpointEndsBitIdentical) {
+    const SlabOnFloor slab = slabOnFloor();
+    LateralSettings s = shortPush();
+    s.checkpointEvery = 7;
+    LateralRecord straightRecord;
+    KeepFirstPushCheckpoint output;
+    const LateralResult straight = pushLateral(slab.state, slab.record, s, straightRecord, &output);
+    EXPECT_EQ(output.count, 2); // after samples 7 and 14, none after the last
+    ASSERT_EQ(output.firstSample, 7);
+    // through the numbers a checkpoint file holds
+    LateralRecord resumedRecord = LateralRecord::load(output.numbers, "test");
+    ASSERT_EQ(resumedRecord.samples.size(), 7u);
+    const LateralResult resumed = pushLateral(slab.state, slab.record, s, resumedRecord, nullptr, &output.saved);
+    ASSERT_EQ(resumed.samples.size(), straight.samples.size());
+    for (std::size_t k = 0; k < straight.samples.size(); ++k) {
+        EXPECT_EQ(resumed.samples[k].displacement, straight.samples[k].displacement) << k;
+        EXPECT_EQ(resumed.samples[k].total, straight.samples[k].total) << k;
+    }
+    EXPECT_EQ(resumed.state.position, straight.state.position);
+    EXPECT_EQ(resumed.state.velocity, straight.state.velocity);
+    EXPECT_EQ(resumed.steps, straight.steps);
+    EXPECT_EQ(resumed.atReport.total, straight.atReport.total);
+}
+
+TEST(LateralPush, ADamagedCheckpointRecordIsRefused) {
+    std::map<std::string, std::vector<double>> numbers;
+    LateralRecord r;
+    r.samples.resize(2);
+    r.store(numbers);
+    numbers["lateralSamples"].pop_back();
+    EXPECT_THROW(LateralRecord::load(numbers, "test"), InputError);
+    numbers.erase("lateralStart");
+    EXPECT_THROW(LateralRecord::load(numbers, "test"), InputError);
 }
 
 TEST(Breakage, ZonesFollowTheDocumentedOrder) {

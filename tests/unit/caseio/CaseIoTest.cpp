@@ -200,6 +200,34 @@ TEST(CaseLock, ALockLeftByAProcessThatIsGoneIsTakenOver) {
     EXPECT_NE(lock.note().find("took over"), std::string::npos);
 }
 
+TEST(CaseLock, ALockLeftByAZombieIsTakenOver) {
+    // a writer that has ended but whose exit status nobody has collected yet (killed with its parent)
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) ::_exit(0);
+    // the child is a zombie once it has exited; /proc shows the state
+    for (int k = 0; k < 200; ++k) {
+        std::ifstream stat("/proc/" + std::to_string(child) + "/stat");
+        std::string line;
+        std::getline(stat, line);
+        if (line.find(") Z") != std::string::npos) break;
+        ::usleep(10000);
+    }
+    TempDir dir("bdemCaseIo");
+    const caseio::CaseDirectory c(dir.root);
+    fs::create_directories(dir.root / "stages");
+    char host[256] = {};
+    ::gethostname(host, sizeof host - 1);
+    caseio::writeFileAtomically(dir.root / "stages" / ".lock", std::to_string(child) + " " + host + " runCyclic\n");
+    std::string note;
+    EXPECT_NO_THROW(note = caseio::CaseLock(c, "runCyclic").note());
+    EXPECT_NE(note.find("took over"), std::string::npos);
+    ::waitpid(child, nullptr, 0);
+    // and a live process's lock still holds: this one's
+    caseio::writeFileAtomically(dir.root / "stages" / ".lock", std::to_string(::getpid()) + " " + host + " runCyclic\n");
+    EXPECT_THROW(caseio::CaseLock(c, "pushLateral"), InputError);
+}
+
 // StageWriter::commit sets the old stage aside, renames the new one in, then removes the old one; a kill
 // at either point must leave a case that the next tool completes.
 TEST(StageWriter, ACommitKilledBetweenItsRenamesIsCompletedByTheNextTool) {

@@ -126,6 +126,7 @@ struct LateralSettings {
     /// particle is one body instead of one per sphere and the bond modes no longer limit the step. For
     /// pushes where breakage is not measured; the written state has the clusters back.
     bool rigidParticles = false;
+    int checkpointEvery = 50; ///< samples; 0: none
     int threads = 1;
     double progressInterval = 5.0;
 };
@@ -141,6 +142,27 @@ struct LateralSample {
     double other() const { return total - (base + crib + shoulder + top); }
 };
 
+/// What a push has measured so far and where it began; a checkpoint stores it beside the engine state
+/// so a resumed push writes the same tables as one that never stopped.
+struct LateralRecord {
+    double startTime = 0;
+    Vec3 startCentroid = Vec3::Zero();
+    std::int64_t firstStep = 0;
+    std::vector<LateralSample> samples;
+
+    /// As numbers for StateExtras, and back; InputError naming `where` when they do not fit together.
+    void store(std::map<std::string, std::vector<double>>& numbers) const;
+    static LateralRecord load(const std::map<std::string, std::vector<double>>& numbers, const std::string& where);
+};
+
+/// What the tool does with a checkpoint of the push (files, in the tool).
+class LateralOutput {
+public:
+    virtual ~LateralOutput() = default;
+    /// Every checkpointEvery samples before the last: the state to resume from and the record so far.
+    virtual void checkpoint(int sample, const core::State& state, const LateralRecord& record) = 0;
+};
+
 struct LateralResult {
     std::vector<LateralSample> samples;
     LateralSample atReport; ///< mean of the samples within the report window
@@ -149,6 +171,11 @@ struct LateralResult {
     core::State state;
 };
 
+/// The push from `state` (the input stage's bed). To continue a push, `resumeFrom` is the checkpoint's
+/// state and `record` its record; `output` (may be null) receives the checkpoints.
+LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper, const LateralSettings& settings,
+                          LateralRecord& record, LateralOutput* output = nullptr, const core::State* resumeFrom = nullptr);
+/// A push from the start, without checkpoints.
 LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper, const LateralSettings& settings);
 
 } // namespace bdem::ballast

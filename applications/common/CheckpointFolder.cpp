@@ -1,0 +1,75 @@
+#include "CheckpointFolder.h"
+
+#include "bdem/base/Error.h"
+#include "bdem/base/Log.h"
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+
+namespace fs = std::filesystem;
+
+namespace bdem::apps {
+
+CheckpointFolder::CheckpointFolder(fs::path folder, caseio::StateExtras extras)
+    : folder_(std::move(folder)), extras_(std::move(extras)) {}
+
+std::string CheckpointFolder::latest() const {
+    std::ifstream in(folder_ / "latest");
+    std::string name;
+    in >> name;
+    return name.empty() || !fs::is_directory(folder_ / name) ? std::string() : name;
+}
+
+std::string CheckpointFolder::identity() const {
+    std::ifstream in(folder_ / "identity", std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::optional<core::State> CheckpointFolder::resumeOrStart(const tool::Context& ctx, caseio::StateExtras& saved) {
+    const std::string identityNow = ctx.runIdentity();
+    const std::string found = latest();
+    Log& log = Log::instance();
+    if (ctx.resume() && !found.empty()) {
+        const std::string changed = tool::resumeMismatch(identity(), identityNow);
+        if (!changed.empty())
+            throw InputError("-resume: the checkpoint " + (folder_ / found).string() +
+                             " was made with other settings or input (" + changed +
+                             "); resume with the settings it was made with, or start again with -overwrite");
+        log.line("resuming from " + (folder_ / found).string());
+        return caseio::readState(folder_ / found, &saved);
+    }
+    if (ctx.resume()) log.line("no checkpoint to resume from in " + folder_.string() + "; starting from the beginning");
+    if (!found.empty() && !ctx.overwrite())
+        throw OverwriteRefused("an earlier run left the checkpoint " + (folder_ / found).string() +
+                               "; it is kept. Continue it with -resume, or start again with -overwrite (which deletes it)");
+    if (!found.empty()) log.line("-overwrite: deleting the earlier run's checkpoint " + found + " and starting from the beginning");
+    fs::remove_all(folder_);
+    fs::create_directories(folder_);
+    caseio::writeFileAtomically(folder_ / "identity", identityNow);
+    return std::nullopt;
+}
+
+void CheckpointFolder::checkpointNumbers(const char* unit, int count, const core::State& state,
+                                         const std::map<std::string, std::vector<double>>& numbers) {
+    char buffer[40];
+    std::snprintf(buffer, sizeof buffer, "checkpoint_%06d", count);
+    const std::string name = buffer;
+    caseio::StateExtras extras = extras_;
+    for (const auto& [key, values] : numbers) extras.numbers[key] = values;
+    const std::string previous = latest();
+    writeFolder(folder_ / name, state, extras);
+    caseio::writeFileAtomically(folder_ / "latest", name + "\n");
+    if (!previous.empty() && previous != name) fs::remove_all(folder_ / previous);
+    Log::instance().line(std::string("checkpoint after ") + unit + " " + std::to_string(count) + ": " + (folder_ / name).string());
+}
+
+void CheckpointFolder::writeFolder(const fs::path& target, const core::State& state, const caseio::StateExtras& extras) {
+    const fs::path temp = target.string() + ".tmp";
+    fs::remove_all(temp);
+    caseio::writeState(temp, state, extras);
+    fs::remove_all(target);
+    caseio::renameStep(temp, target);
+}
+
+} // namespace bdem::apps

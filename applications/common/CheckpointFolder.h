@@ -1,0 +1,57 @@
+#pragma once
+// The work folder of a simulating tool's run in progress (stages/.TOOL.work): the settings and input
+// the run was started with, its latest checkpoint and whatever else the tool keeps there until its stage
+// is committed, so that a killed run can be continued with -resume, bit for bit.
+//
+// A checkpoint is written under a temporary name, renamed, and only then named in `latest`; the one
+// before is removed after that, so `latest` always names a whole one.
+#include "bdem/caseio/StateFile.h"
+#include "bdem/core/State.h"
+#include "bdem/tool/Tool.h"
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace bdem::apps {
+
+class CheckpointFolder {
+public:
+    /// `extras`: what every checkpoint stores beside the state (the input stage's extras).
+    CheckpointFolder(std::filesystem::path folder, caseio::StateExtras extras);
+
+    /// How the run begins. With -resume and a checkpoint made with the same settings and input: that
+    /// checkpoint's state, its extras in `saved`. Otherwise nothing (the run starts from its input) and
+    /// the folder is made afresh, after refusing (OverwriteRefused) to delete an earlier run's checkpoint
+    /// without -overwrite. A checkpoint of other settings is an InputError naming what changed.
+    std::optional<core::State> resumeOrStart(const tool::Context& ctx, caseio::StateExtras& saved);
+
+    /// Store `state` with the extras plus `record`'s numbers as the checkpoint after `unit` `count`
+    /// (cycle 4: checkpoint_000004), and make it the latest.
+    template <class Record>
+    void checkpoint(const char* unit, int count, const core::State& state, const Record& record) {
+        std::map<std::string, std::vector<double>> numbers;
+        record.store(numbers);
+        checkpointNumbers(unit, count, state, numbers);
+    }
+
+    /// Write a state folder atomically (temporary name, then rename).
+    static void writeFolder(const std::filesystem::path& target, const core::State& state,
+                            const caseio::StateExtras& extras);
+
+    const std::filesystem::path& folder() const { return folder_; }
+    /// The name of the checkpoint to resume from, or empty when there is none.
+    std::string latest() const;
+
+private:
+    void checkpointNumbers(const char* unit, int count, const core::State& state,
+                           const std::map<std::string, std::vector<double>>& numbers);
+    std::string identity() const;
+
+    std::filesystem::path folder_;
+    caseio::StateExtras extras_;
+};
+
+} // namespace bdem::apps
