@@ -1,6 +1,7 @@
 // benchWorkload: the shared peer benchmark (../shared/bench/peers/WORKLOAD.md) on the BallastDEM engine.
 //
 // Usage: benchWorkload [-input FILE] [-box LX LY LZ] [-threads N] [-steps N] [-relax N] [-energy 0|1]
+//                      [-spectral 0|1]
 //
 // A settled bed of equal spheres, linear contact kn = kt = 1e8 N/m per contact, friction 0.5, normal
 // dashpot for restitution 0.5, six flat walls with the same law, gravity, dt = 1e-6 s, skin 0.002 m.
@@ -8,6 +9,7 @@
 // which must not change with the thread count.
 #include "bdem/base/Error.h"
 #include "bdem/base/Log.h"
+#include "bdem/base/Progress.h"
 #include "bdem/core/Simulation.h"
 
 #include <cstdint>
@@ -29,12 +31,13 @@ struct Options {
     long steps = 5000;
     long relax = 0;
     bool energy = false;
+    bool spectral = true; ///< after the timed steps, what the spectral step estimate costs
 };
 
 [[noreturn]] void usage(const std::string& problem) {
     std::cerr << "benchWorkload: " << problem
               << "\nusage: benchWorkload [-input FILE] [-box LX LY LZ] [-threads N] [-steps N] [-relax N] "
-                 "[-energy 0|1]\n";
+                 "[-energy 0|1] [-spectral 0|1]\n";
     std::exit(1);
 }
 
@@ -54,6 +57,7 @@ Options parse(int argc, char** argv) {
             else if (a == "-steps") o.steps = std::stol(next());
             else if (a == "-relax") o.relax = std::stol(next());
             else if (a == "-energy") o.energy = std::stoi(next()) != 0;
+            else if (a == "-spectral") o.spectral = std::stoi(next()) != 0;
             else if (a == "-help" || a == "--help") usage("help");
             else usage("unknown option " + a);
         } catch (const std::logic_error&) {
@@ -125,9 +129,11 @@ int main(int argc, char** argv) {
                     sim.timeStep() / critical, critical);
         if (opt.relax > 0) sim.step(opt.relax);
         const std::int64_t buildsBefore = sim.neighbourBuilds();
+        bdem::setPhaseTiming(true);
         bdem::Stopwatch clock;
         sim.step(opt.steps);
         const double seconds = clock.seconds();
+        bdem::setPhaseTiming(false);
 
         std::uint64_t hash = 1469598103934665603ull;
         for (std::size_t s = 0; s < sim.sphereCount(); ++s) {
@@ -136,17 +142,20 @@ int main(int argc, char** argv) {
             hash = fnv1a(hash, sim.angularVelocities()[s].data(), 3 * sizeof(double));
         }
         const auto stats = sim.contactStatistics();
-        std::printf("loop %.3f s, neighbour rebuilds %lld, contacts %zu sphere + %zu wall, floor force %.6g N\n",
+        std::printf("loop %.3f s, neighbour rebuilds %lld, contacts %zu sphere + %zu wall of %zu candidate pairs, floor "
+                    "force %.6g N\n",
                     seconds, static_cast<long long>(sim.neighbourBuilds() - buildsBefore), stats.sphereContacts,
-                    stats.wallContacts, sim.walls()[4].force.z());
+                    stats.wallContacts, sim.candidatePairs().size(), sim.walls()[4].force.z());
         if (opt.energy) {
             const auto e = sim.energy();
             std::printf("energy: kinetic %.4g J, strain %.4g J, dashpot loss %.4g J, friction loss %.4g J, "
                         "residual %.3g J\n",
                         e.kinetic, e.contactStrain, e.dashpotDissipated, e.frictionDissipated, e.residual());
         }
+        std::printf("time per phase: %s\n", bdem::phaseShares(seconds).c_str());
         std::printf("throughput %.6g\n", static_cast<double>(sim.sphereCount()) * static_cast<double>(opt.steps) / seconds);
         std::printf("checksum %016llx\n", static_cast<unsigned long long>(hash));
+        if (!opt.spectral) return 0;
         // what the spectral step limit (Settings::stepLimit) would cost at each rebuild: a cold estimate,
         // then a warm one from its vector, in units of one step of the loop above
         const double stepSeconds = seconds / static_cast<double>(std::max<long>(1, opt.steps));

@@ -1,13 +1,58 @@
 #include "bdem/base/Progress.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 namespace bdem {
 
 namespace {
 double sphereStepsSoFar = 0; // the step loop runs on one thread; its inner loops are the parallel part
+bool phaseTimingOn = false;
+std::array<double, static_cast<std::size_t>(Phase::Count)> phaseSecondsSoFar{};
 } // namespace
+
+void setPhaseTiming(bool on) { phaseTimingOn = on; }
+bool phaseTiming() { return phaseTimingOn; }
+void addPhaseSeconds(Phase phase, double seconds) { phaseSecondsSoFar[static_cast<std::size_t>(phase)] += seconds; }
+double phaseSeconds(Phase phase) { return phaseSecondsSoFar[static_cast<std::size_t>(phase)]; }
+
+const char* phaseName(Phase phase) {
+    switch (phase) {
+    case Phase::PairForces: return "pair forces";
+    case Phase::MirrorPairs: return "mirror pairs";
+    case Phase::Integrate: return "gather and integrate";
+    case Phase::Clumps: return "clumps";
+    case Phase::Walls: return "walls";
+    case Phase::Rebuild: return "neighbour rebuild";
+    case Phase::Loads: return "loads";
+    case Phase::Guards: return "guards and ledger";
+    case Phase::Count: break;
+    }
+    return "?";
+}
+
+std::string phaseShares(double wallSeconds) {
+    std::vector<std::pair<double, std::string>> shares;
+    double inLoop = 0;
+    for (std::size_t k = 0; k < phaseSecondsSoFar.size(); ++k) {
+        inLoop += phaseSecondsSoFar[k];
+        if (phaseSecondsSoFar[k] > 0) shares.emplace_back(phaseSecondsSoFar[k], phaseName(static_cast<Phase>(k)));
+    }
+    if (wallSeconds > inLoop) shares.emplace_back(wallSeconds - inLoop, "outside the step loop");
+    std::stable_sort(shares.begin(), shares.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::string text;
+    for (const auto& [seconds, name] : shares) {
+        char part[96];
+        std::snprintf(part, sizeof part, "%s%s %.1f %%", text.empty() ? "" : ", ", name.c_str(),
+                      wallSeconds > 0 ? 100.0 * seconds / wallSeconds : 0.0);
+        text += part;
+    }
+    return text;
+}
 
 void addSphereSteps(double sphereSteps) { sphereStepsSoFar += sphereSteps; }
 double sphereStepsDone() { return sphereStepsSoFar; }

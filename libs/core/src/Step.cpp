@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <cmath>
 
 namespace bdem::core {
@@ -557,25 +558,51 @@ void Simulation::step(std::int64_t count) {
         &Simulation::computeMirrorForces<false, false>, &Simulation::computeMirrorForces<false, true>,
         &Simulation::computeMirrorForces<true, false>, &Simulation::computeMirrorForces<true, true>};
     const Kernel mirrorKernel = st_.settings.mirrored() ? mirrorKernels[(dashpot ? 2 : 0) + (energyOn ? 1 : 0)] : nullptr;
+    // Each phase's time is booked when timing is on (bdem::setPhaseTiming); otherwise the clock is not read.
+    const bool timed = phaseTiming();
+    auto lap = timed ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
+    const auto book = [&](Phase phase) {
+        if (!timed) return;
+        const auto now = std::chrono::steady_clock::now();
+        addPhaseSeconds(phase, std::chrono::duration<double>(now - lap).count());
+        lap = now;
+    };
     for (std::int64_t k = 0; k < count; ++k) {
         if (st_.rebuildPending) {
             buildNeighbours();
             st_.rebuildPending = false;
             refreshTimeStep();
+            book(Phase::Rebuild);
         }
-        for (const auto& [clump, load] : clumpLoads_)
-            load(st_.time, st_.clumpPosition[clump], st_.clumpOrientation[clump], st_.clumpExternalForce[clump], st_.clumpExternalTorque[clump]);
+        if (!clumpLoads_.empty()) {
+            for (const auto& [clump, load] : clumpLoads_)
+                load(st_.time, st_.clumpPosition[clump], st_.clumpOrientation[clump], st_.clumpExternalForce[clump],
+                     st_.clumpExternalTorque[clump]);
+            book(Phase::Loads);
+        }
         (this->*kernel)();
-        if (mirrorKernel) (this->*mirrorKernel)();
+        book(Phase::PairForces);
+        if (mirrorKernel) {
+            (this->*mirrorKernel)();
+            book(Phase::MirrorPairs);
+        }
         const bool keepPrevious = energyOn && (k + 1 == count || (st_.steps + 1) % st_.settings.guardInterval == 0);
         gatherAndIntegrate(keepPrevious);
-        integrateClumps(keepPrevious);
-        updateWalls();
+        book(Phase::Integrate);
+        if (!st_.clumpMass.empty()) {
+            integrateClumps(keepPrevious);
+            book(Phase::Clumps);
+        }
+        if (!st_.walls.empty()) {
+            updateWalls();
+            book(Phase::Walls);
+        }
         st_.time += st_.timeStep;
         ++st_.steps;
         if (keepPrevious) st_.previousKeptAt = st_.steps;
         checkGuardsAfterStep();
         if (energyOn && st_.steps % st_.settings.guardInterval == 0) checkEnergyGuard();
+        book(Phase::Guards);
     }
     addSphereSteps(static_cast<double>(count) * static_cast<double>(st_.radius.size()));
 }

@@ -323,12 +323,14 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
         context.info_.set("start", timestamp());
         log.line("Threads: " + std::to_string(context.threads_) + "\n");
 
+        setPhaseTiming(true);
         job(context);
 
         std::ostringstream cost;
         cost << " (" << std::fixed << std::setprecision(1) << clock.seconds() << " s), " << std::defaultfloat
              << std::setprecision(4) << sphereStepsDone() << " sphere-steps";
         log.line("\n" + spec.name + " finished in " + formatDuration(clock.seconds()) + " wall time" + cost.str());
+        if (sphereStepsDone() > 0) log.line("Time per phase: " + phaseShares(clock.seconds()));
         log.line("End");
         return 0;
     } catch (const OverwriteRefused& e) {

@@ -33,6 +33,29 @@ private:
 void addSphereSteps(double sphereSteps);
 double sphereStepsDone();
 
+/// Where the engine's step loop spends its time, summed over every simulation of this process. Timing
+/// is off until a program turns it on (the tools and the benchmarks do): a clock read costs about 30 ns,
+/// which is nothing beside a bed's step but a large share of a two-sphere test's.
+enum class Phase {
+    PairForces,   ///< sphere pairs, intact bonds and wall contacts (one kernel)
+    MirrorPairs,  ///< pairs with images through symmetry planes
+    Integrate,    ///< each sphere's sum over its pairs, and the free spheres' integration
+    Clumps,       ///< rigid bodies (ballast clumps and the sleeper)
+    Walls,        ///< wall motion and servo walls
+    Rebuild,      ///< neighbour lists and the step limit after them
+    Loads,        ///< the prescribed loads on clumps
+    Guards,       ///< stability guards and the energy ledger
+    Count
+};
+void setPhaseTiming(bool on);
+bool phaseTiming();
+void addPhaseSeconds(Phase phase, double seconds);
+double phaseSeconds(Phase phase);
+const char* phaseName(Phase phase);
+/// "pair forces 71.0 %, gather and integrate 17.0 %, ..., outside the step loop 3.0 %" of `wallSeconds`,
+/// largest first.
+std::string phaseShares(double wallSeconds);
+
 /// "1 h 02 min", "3 min 12 s", "14.2 s".
 std::string formatDuration(double seconds);
 
