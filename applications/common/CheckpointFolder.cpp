@@ -61,7 +61,8 @@ void CheckpointFolder::checkpointNumbers(const char* unit, int count, const core
     writeFolder(folder_ / name, state, extras);
     caseio::writeFileAtomically(folder_ / "latest", name + "\n");
     if (!previous.empty() && previous != name) fs::remove_all(folder_ / previous);
-    Log::instance().line(std::string("checkpoint after ") + unit + " " + std::to_string(count) + ": " + (folder_ / name).string());
+    const std::string what = *unit ? std::string("checkpoint after ") + unit + " " : std::string("checkpoint ");
+    Log::instance().line(what + std::to_string(count) + ": " + (folder_ / name).string());
 }
 
 void CheckpointFolder::writeFolder(const fs::path& target, const core::State& state, const caseio::StateExtras& extras) {

@@ -29,11 +29,17 @@ public:
     std::optional<core::State> resumeOrStart(const tool::Context& ctx, caseio::StateExtras& saved);
 
     /// Store `state` with the extras plus `record`'s numbers as the checkpoint after `unit` `count`
-    /// (cycle 4: checkpoint_000004), and make it the latest.
+    /// (cycle 4: checkpoint_000004; an empty unit: the count alone), and make it the latest.
     template <class Record>
     void checkpoint(const char* unit, int count, const core::State& state, const Record& record) {
         std::map<std::string, std::vector<double>> numbers;
         record.store(numbers);
+        checkpointNumbers(unit, count, state, numbers);
+    }
+
+    /// The same with the numbers given as they are.
+    void checkpoint(const char* unit, int count, const core::State& state,
+                    const std::map<std::string, std::vector<double>>& numbers) {
         checkpointNumbers(unit, count, state, numbers);
     }
 

@@ -1,6 +1,8 @@
 // packBed: rain the particles of the gradation stage into the bed box, compact them with a plate, trim
-// to the code cross-section and relax to equilibrium. Reports porosity, coordination and the profile.
+// to the code cross-section and relax to equilibrium. Reports porosity, coordination and the profile;
+// checkpoints at the end of every phase and within one, that -resume continues from, bit for bit.
 #include "CaseDictionaries.h"
+#include "CheckpointFolder.h"
 #include "StageReports.h"
 
 #include "bdem/ballast/BedMeasures.h"
@@ -50,6 +52,9 @@ const config::Schema& packBedDict() {
             .real("relax.ratio", defaults.relaxRatio, positive(),
                   "equilibrium: mean unbalanced force / mean contact force below this [-]")
             .real("relax.maxTime", defaults.relaxMaxTime, positive(), "longest simulated relaxation; not reaching the ratio is an error [s]")
+            .integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e7),
+                     "convergence checks between checkpoints within a phase, which -resume continues from (there is "
+                     "one at the end of every phase too); 0: only those [-]")
             .real("report.profileBin", 0.0, nonNegative(), "bin width of the surface profile; 0: the mean particle size [m]");
         return s;
     }();
@@ -61,6 +66,7 @@ ballast::PackingSettings readSettings(const config::Dictionary& d, int threads, 
     s.timeStepSafety = d.real("packing.timeStepSafety");
     s.densityScale = d.real("packing.densityScale");
     s.checkInterval = static_cast<int>(d.integer("packing.checkInterval"));
+    s.checkpointEvery = static_cast<int>(d.integer("output.checkpointEvery"));
     s.kineticDecay = d.real("packing.kineticDecay");
     s.placementTries = static_cast<int>(d.integer("placement.tries"));
     s.placementLevelStep = d.real("placement.levelStep");
@@ -121,6 +127,18 @@ void writeReport(const std::filesystem::path& out, const ballast::PackingResult&
     Log::instance().line(text);
 }
 
+/// The packing's checkpoints, in the work folder that is kept until the stage is written.
+class PackingCheckpoints : public ballast::StageCheckpointSink {
+public:
+    explicit PackingCheckpoints(apps::CheckpointFolder& folder) : folder_(folder) {}
+    void checkpoint(int count, const core::State& state, const ballast::CheckpointRecord& record) override {
+        folder_.checkpoint("", count, state, record);
+    }
+
+private:
+    apps::CheckpointFolder& folder_;
+};
+
 void pack(tool::Context& ctx) {
     const ballast::MaterialSet materials = apps::readMaterials(ctx.dictionary("constant/materials"));
     const geometry::BedSection section(apps::readBedSection(ctx.dictionary("constant/bedSection")), "constant/bedSection");
@@ -136,7 +154,18 @@ void pack(tool::Context& ctx) {
     rng.restore(input.rng); // continue the gradation's stream
 
     caseio::StageWriter stage(ctx.caseDirectory(), "packBed", ctx.overwrite());
-    const ballast::PackingResult result = ballast::packBed(templates, section, materials, settings, rng);
+    apps::CheckpointFolder folder(ctx.caseDirectory().root() / "stages" / ".packBed.work", input);
+    PackingCheckpoints sink(folder);
+    caseio::StateExtras saved;
+    const std::optional<core::State> resumed = folder.resumeOrStart(ctx, saved);
+    ballast::StageCheckpoints checkpoints;
+    checkpoints.sink = &sink;
+    if (resumed) {
+        checkpoints.resumeState = &*resumed;
+        checkpoints.resumeRecord = &saved.numbers;
+        checkpoints.resumeSource = (folder.folder() / folder.latest()).string();
+    }
+    const ballast::PackingResult result = ballast::packBed(templates, section, materials, settings, rng, checkpoints);
 
     const auto measures = ballast::measureBed(result.state, section.base(), section.size().modelLength, sieveSizes,
                                               static_cast<std::uint64_t>(ctx.control().integer("run.seed")));
@@ -154,6 +183,7 @@ void pack(tool::Context& ctx) {
     ctx.stageInfo().set("coordination", formatNumber(measures.coordination));
     ctx.stageInfo().set("end", tool::timestamp());
     stage.commit(ctx.stageInfo());
+    std::filesystem::remove_all(folder.folder());
 }
 
 } // namespace
@@ -164,6 +194,6 @@ int main(int argc, char** argv) {
                               "generateGradation",
                               "packBed",
                               {&packBedDict(), &apps::materialsSchema(), &apps::bedSectionSchema()},
-                              false};
+                              true};
     return tool::run(argc, argv, spec, pack);
 }

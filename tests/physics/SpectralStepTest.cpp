@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <cmath>
 #include <cstdio>
 
@@ -118,14 +120,54 @@ TEST(SpectralStep, AWarmStartAgreesWithAColdOneInFewerIterations) {
     sim.loadState(bed);
     const core::SpectralStep cold = sim.spectralTimeStep();
     sim.step(50);
+    const core::State saved = sim.saveState();
     const core::SpectralStep warm = sim.spectralTimeStep();
+    // the saved state holds the warm start: its next estimate is the running one's, bit for bit
+    core::Simulation continued;
+    continued.loadState(saved);
+    const core::SpectralStep resumed = continued.spectralTimeStep();
+    EXPECT_EQ(resumed.criticalStep, warm.criticalStep);
+    EXPECT_EQ(resumed.iterations, warm.iterations);
+    // without it the estimate starts cold
+    core::State withoutWarmStart = saved;
+    for (auto* mode : {&withoutWarmStart.stepModeTranslation, &withoutWarmStart.stepModeRotation,
+                       &withoutWarmStart.clumpStepModeTranslation, &withoutWarmStart.clumpStepModeRotation}) {
+        EXPECT_FALSE(mode->empty());
+        mode->clear();
+    }
     core::Simulation fresh;
-    fresh.loadState(sim.saveState());
+    fresh.loadState(withoutWarmStart);
     const core::SpectralStep again = fresh.spectralTimeStep();
     EXPECT_NEAR(warm.criticalStep / again.criticalStep, 1.0, 2e-3);
     EXPECT_LT(warm.iterations, again.iterations);
     EXPECT_GT(cold.contacts, 200u);
     EXPECT_GE(cold.criticalStep, sim.criticalTimeStep());
+}
+
+TEST(SpectralStep, ARunContinuedFromASavedStateTakesTheSameSteps) {
+    // The automatic step under the spectral limit, re-estimated at every rebuild from the last estimate's
+    // vector; a state without that vector took other steps after the next rebuild (a packed bed's run
+    // differed 458 steps after a reload).
+    core::State bed = settledBed(true, 300);
+    bed.settings.stepLimit = core::StepLimit::Spectral;
+    // a skin so thin that the clump's landing rebuilds the lists, so estimates the step, again and again
+    bed.settings.neighbourSkin = bed.skin = 1e-4 * r;
+    core::Simulation straight, first;
+    for (core::Simulation* sim : {&straight, &first}) {
+        sim->loadState(bed);
+        sim->setAutomaticTimeStep(0.5);
+    }
+    straight.step(4000);
+    first.step(2000);
+    const core::State saved = first.saveState();
+    ASSERT_EQ(saved.stepModeTranslation.size(), saved.radius.size());
+    core::Simulation resumed;
+    resumed.loadState(saved);
+    resumed.step(2000);
+    ASSERT_GT(straight.neighbourBuilds(), first.neighbourBuilds()) << "no estimate after the reload";
+    EXPECT_EQ(straight.timeStep(), resumed.timeStep());
+    EXPECT_EQ(straight.time(), resumed.time());
+    EXPECT_EQ(std::memcmp(straight.positions().data(), resumed.positions().data(), straight.positions().size() * sizeof(Vec3)), 0);
 }
 
 TEST(SpectralStep, ABondedBedGoesUnstableWithinTenPercentOfIt) {

@@ -21,7 +21,14 @@ using core::Quat;
 
 namespace {
 
-PhaseControl phaseControl(const PackingSettings& s) { return {s.checkInterval, s.kineticDecay, s.progressInterval}; }
+PhaseControl phaseControl(const PackingSettings& s) {
+    PhaseControl control;
+    control.checkInterval = s.checkInterval;
+    control.kineticDecay = s.kineticDecay;
+    control.progressInterval = s.progressInterval;
+    control.checkpointEvery = s.checkpointEvery;
+    return control;
+}
 
 
 struct Placed {
@@ -70,10 +77,73 @@ std::vector<Placed> placeWithoutOverlaps(const std::vector<ClusterTemplate>& tem
     return placed;
 }
 
+/// The compacted bed cut to the section by the centroid rule: the clumps whose centroid lies outside go
+/// (clump c is particle c of the placement, so `keptTemplate` gets the indices of those that stay). The
+/// floor and ends stay; the plate and the vertical sides go (the neighbour lists are rebuilt on loading).
+core::State trimToSection(const core::State& compacted, const geometry::BedSection& section, bool periodic,
+                          std::vector<double>& keptTemplate) {
+    std::vector<bool> keep(compacted.radius.size(), true);
+    keptTemplate.clear();
+    for (std::size_t c = 0; c < compacted.clumpMass.size(); ++c) {
+        const Vec3& x = compacted.clumpPosition[c];
+        if (section.base().contains(geometry::Vec2(x.x(), x.z()))) keptTemplate.push_back(static_cast<double>(c));
+        else
+            for (int k = compacted.clumpBegin[c]; k < compacted.clumpEnd[c]; ++k) keep[k] = false;
+    }
+    core::State state = core::keepSpheres(compacted, keep);
+    std::vector<core::Wall> walls;
+    for (const core::Wall& w : state.walls)
+        if (w.name == "floor" || (!periodic && (w.name == "endLow" || w.name == "endHigh"))) walls.push_back(w);
+    state.walls = walls;
+    state.prepared = false;
+    state.energyStarted = false;
+    return state;
+}
+
+/// Walls on the trimmed slopes, moved out until no sphere of `state` touches them.
+void addSlopeWalls(core::Simulation& bed, const core::State& state, const geometry::BedSection& section, bool mirrored,
+                   const core::WallMaterial& material) {
+    const double slope = section.size().slope;
+    const double halfWidth = section.halfWidthAtFormation();
+    for (int side : {-1, 1}) {
+        if (mirrored && side < 0) continue; // the mirror stands for the other slope
+        const Vec3 normal = Vec3(-side, 0.0, -slope).normalized();
+        Vec3 point(side * halfWidth, 0.0, 0.0);
+        double clearance = 0;
+        for (std::size_t k = 0; k < state.radius.size(); ++k)
+            clearance = std::min(clearance, normal.dot(state.position[k] - point) - state.radius[k]);
+        point += clearance * normal;
+        bed.addPlane(side < 0 ? "slopeLow" : "slopeHigh", point, normal, material);
+    }
+}
+
+// The generator's words as numbers a checkpoint record holds exactly: each 64-bit word as two 32-bit halves.
+std::vector<double> rngAsNumbers(const Random& rng) {
+    std::vector<double> numbers;
+    for (std::uint64_t word : rng.state()) numbers.insert(numbers.end(), {static_cast<double>(word >> 32), static_cast<double>(word & 0xffffffffu)});
+    return numbers;
+}
+
+bool restoreRng(Random& rng, const std::vector<double>& numbers) {
+    if (numbers.empty() || numbers.size() % 2 != 0) return false;
+    std::vector<std::uint64_t> words;
+    for (std::size_t k = 0; k < numbers.size(); k += 2)
+        words.push_back((static_cast<std::uint64_t>(numbers[k]) << 32) | static_cast<std::uint64_t>(numbers[k + 1]));
+    return rng.restore(words);
+}
+
+double valueOf(const std::map<std::string, std::vector<double>>& values, const std::string& key, const std::string& source) {
+    const auto it = values.find(key);
+    if (it == values.end() || it->second.size() != 1)
+        throw InputError(source + ": the checkpoint's record has no '" + key + "'; start again with -overwrite");
+    return it->second[0];
+}
+
 } // namespace
 
 PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geometry::BedSection& section,
-                      const MaterialSet& materials, const PackingSettings& settings, Random& rng) {
+                      const MaterialSet& materials, const PackingSettings& settings, Random& rng,
+                      const StageCheckpoints& checkpoints) {
     if (templates.empty()) throw InputError("packBed: the gradation stage holds no particles");
     if (!(settings.gravity > 0)) throw std::logic_error("internal: PackingSettings.gravity was not set by the tool");
     PackingResult result;
@@ -99,168 +169,199 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
                                  formatNumber(2 * size) + " m, and the longest particle, " + formatNumber(extent) + " m)");
     }
 
-    // ---- placement -------------------------------------------------------------------------------------
-    Stopwatch clock;
-    const std::vector<Placed> placed = placeWithoutOverlaps(templates, lo, hi, settings, rng);
-    double columnTop = 0;
-    for (const Placed& p : placed)
-        for (const Vec3& x : p.centres) columnTop = std::max(columnTop, x.z() + p.radius);
-    result.placed = placed.size();
-    log.line("placed " + std::to_string(placed.size()) + " particles without overlaps in a column " +
-             formatNumber(columnTop) + " m high, in " + formatDuration(clock.seconds()));
-    result.phases.push_back(PhaseReport{"place", 0, 0, clock.seconds(), 0, true});
+    PhaseChain chain(checkpoints, phaseControl(settings));
+    auto& values = chain.values();
+    core::State state;
+    if (chain.resuming()) {
+        state = chain.state();
+        log.line("packBed: resuming with " + std::to_string(chain.reports().size()) + " of its phases done");
+    }
 
-    // ---- the scene: rigid clumps at scaled density, floor, sides and ends ------------------------------
-    core::Simulation sim;
-    core::Settings engine;
-    engine.gravity = Vec3(0, 0, -settings.gravity);
-    engine.localDamping = settings.rainDamping;
-    engine.stiffnessConvention = materials.convention;
-    engine.trackEnergy = false;
-    engine.threads = settings.threads;
-    engine.stepLimit = settings.stepLimit;
-    engine.domainMin = Vec3(-2 * halfWidth, -length, -1.0);
-    engine.domainMax = Vec3(2 * halfWidth, 2 * length, columnTop + 10.0);
-    if (periodic) {
-        engine.periodicAxis = 1;
-        engine.periodicOrigin = 0.0;
-        engine.periodicLength = length;
-    }
-    if (mirrored) {
-        engine.mirrorPlanes = 1; // the lower plane on x
-        engine.mirrorLower = Vec3::Zero();
-    }
-    sim.setSettings(engine);
+    // ---- placement, and the scene: rigid clumps at scaled density, floor, sides and ends ----------------
     core::Material scaled = materials.ballast;
     scaled.density *= settings.densityScale;
-    const int ballast = sim.addMaterial(scaled);
-    const int floorWall = sim.addPlane("floor", Vec3(0, 0, 0), Vec3(0, 0, 1), materials.wall);
-    if (!mirrored) sim.addPlane("sideLow", Vec3(-halfWidth, 0, 0), Vec3(1, 0, 0), materials.wall);
-    sim.addPlane("sideHigh", Vec3(halfWidth, 0, 0), Vec3(-1, 0, 0), materials.wall);
-    const int endLowWall = periodic ? -1 : sim.addPlane("endLow", Vec3(0, 0, 0), Vec3(0, 1, 0), materials.wall);
-    const int endHighWall = periodic ? -1 : sim.addPlane("endHigh", Vec3(0, length, 0), Vec3(0, -1, 0), materials.wall);
-    std::vector<int> clumpTemplate;
-    for (std::size_t p = 0; p < placed.size(); ++p) {
-        const core::MassProperties props = clusterMassProperties(placed[p].centres, placed[p].radius, scaled.density);
-        sim.addClump(placed[p].centres, std::vector<double>(placed[p].centres.size(), placed[p].radius), ballast, &props,
-                     static_cast<int>(p));
-        clumpTemplate.push_back(static_cast<int>(p));
+    if (chain.begin("place") != PhaseChain::Start::Done) {
+        Stopwatch clock;
+        const std::vector<Placed> placed = placeWithoutOverlaps(templates, lo, hi, settings, rng);
+        double columnTop = 0;
+        for (const Placed& p : placed)
+            for (const Vec3& x : p.centres) columnTop = std::max(columnTop, x.z() + p.radius);
+        log.line("placed " + std::to_string(placed.size()) + " particles without overlaps in a column " +
+                 formatNumber(columnTop) + " m high, in " + formatDuration(clock.seconds()));
+        chain.record(PhaseReport{"place", 0, 0, clock.seconds(), 0, true});
+
+        core::Simulation sim;
+        core::Settings engine;
+        engine.gravity = Vec3(0, 0, -settings.gravity);
+        engine.localDamping = settings.rainDamping;
+        engine.stiffnessConvention = materials.convention;
+        engine.trackEnergy = false;
+        engine.threads = settings.threads;
+        engine.stepLimit = settings.stepLimit;
+        engine.domainMin = Vec3(-2 * halfWidth, -length, -1.0);
+        engine.domainMax = Vec3(2 * halfWidth, 2 * length, columnTop + 10.0);
+        if (periodic) {
+            engine.periodicAxis = 1;
+            engine.periodicOrigin = 0.0;
+            engine.periodicLength = length;
+        }
+        if (mirrored) {
+            engine.mirrorPlanes = 1; // the lower plane on x
+            engine.mirrorLower = Vec3::Zero();
+        }
+        sim.setSettings(engine);
+        const int ballast = sim.addMaterial(scaled);
+        sim.addPlane("floor", Vec3(0, 0, 0), Vec3(0, 0, 1), materials.wall);
+        if (!mirrored) sim.addPlane("sideLow", Vec3(-halfWidth, 0, 0), Vec3(1, 0, 0), materials.wall);
+        sim.addPlane("sideHigh", Vec3(halfWidth, 0, 0), Vec3(-1, 0, 0), materials.wall);
+        if (!periodic) {
+            sim.addPlane("endLow", Vec3(0, 0, 0), Vec3(0, 1, 0), materials.wall);
+            sim.addPlane("endHigh", Vec3(0, length, 0), Vec3(0, -1, 0), materials.wall);
+        }
+        // clump c is particle c of the placement order, so the clump index names its template
+        for (std::size_t p = 0; p < placed.size(); ++p) {
+            const core::MassProperties props = clusterMassProperties(placed[p].centres, placed[p].radius, scaled.density);
+            sim.addClump(placed[p].centres, std::vector<double>(placed[p].centres.size(), placed[p].radius), ballast, &props,
+                         static_cast<int>(p));
+        }
+        sim.setAutomaticTimeStep(settings.timeStepSafety);
+        log.line("rain: " + std::to_string(sim.sphereCount()) + " spheres in " + std::to_string(sim.clumpCount()) +
+                 " rigid particles, density scaled by " + formatNumber(settings.densityScale) + ", first step " +
+                 formatNumber(sim.timeStep()) + " s");
+        values["placed"] = {static_cast<double>(placed.size())};
+        values["columnTop"] = {columnTop};
+        values["rng"] = rngAsNumbers(rng);
+        state = sim.saveState();
+        chain.end(state);
+    } else if (!restoreRng(rng, values["rng"])) {
+        throw InputError(checkpoints.resumeSource + ": the checkpoint holds no valid random-number state; start again with -overwrite");
     }
-    sim.setAutomaticTimeStep(settings.timeStepSafety);
-    log.line("rain: " + std::to_string(sim.sphereCount()) + " spheres in " + std::to_string(sim.clumpCount()) +
-             " rigid particles, density scaled by " + formatNumber(settings.densityScale) + ", first step " +
-             formatNumber(sim.timeStep()) + " s");
+    result.placed = static_cast<std::size_t>(valueOf(values, "placed", checkpoints.resumeSource));
+    const double columnTop = valueOf(values, "columnTop", checkpoints.resumeSource);
 
     // ---- rain -------------------------------------------------------------------------------------------
-    // not before the top of the column could have landed (free fall slowed by the local damping)
-    const double fallTime = std::sqrt(2.0 * columnTop / (settings.gravity * (1.0 - settings.rainDamping)));
-    const double rainStart = sim.time();
-    result.phases.push_back(runPhase(sim, "rain", settings.rainRatio, std::max(settings.rainMaxTime, fallTime), phaseControl(settings),
-                                     {}, [&] { return sim.time() - rainStart > fallTime; }));
+    if (const auto start = chain.begin("rain"); start != PhaseChain::Start::Done) {
+        core::Simulation sim;
+        sim.loadState(state);
+        // not before the top of the column could have landed (free fall slowed by the local damping)
+        const double fallTime = std::sqrt(2.0 * columnTop / (settings.gravity * (1.0 - settings.rainDamping)));
+        chain.run(sim, settings.rainRatio, std::max(settings.rainMaxTime, fallTime), {},
+                  [&] { return sim.time() - chain.phaseStart() > fallTime; });
+        state = sim.saveState();
+        chain.end(state);
+    }
 
     // ---- compaction with a temporary plate ------------------------------------------------------------------
     if (settings.compaction != CompactionControl::None) {
-        const double top = topOfBed(sim);
-        const double plateArea = (mirrored ? 1.0 : 2.0) * section.halfWidthAtSleeperBase() * length;
-        const int plate = sim.addPlane("compactionPlate", Vec3(0, 0, top), Vec3(0, 0, -1), materials.wall);
-        // The bed weighs densityScale times its real weight here; the plate load follows, so plate load
-        // and weight keep the ratio they have at the real density.
-        const double force = settings.compactionPressure * plateArea * settings.densityScale;
-        std::function<void()> control;
-        std::function<bool()> arrived;
-        if (settings.compaction == CompactionControl::Force) {
-            arrived = [&sim, plate, force] { return -sim.walls()[plate].force.z() > 0.95 * force; };
-            // velocity = gain (target - measured), full speed with no contact
-            sim.setWallServo(plate, Vec3(0, 0, -1), force, settings.compactionSpeed / force, settings.compactionSpeed);
+        if (const auto start = chain.begin("compact"); start != PhaseChain::Start::Done) {
+            core::Simulation sim;
+            sim.loadState(state);
+            const double plateArea = (mirrored ? 1.0 : 2.0) * section.halfWidthAtSleeperBase() * length;
+            // The bed weighs densityScale times its real weight here; the plate load follows, so plate load
+            // and weight keep the ratio they have at the real density.
+            const double force = settings.compactionPressure * plateArea * settings.densityScale;
+            if (start == PhaseChain::Start::Fresh) {
+                const double top = topOfBed(sim);
+                values["plate"] = {static_cast<double>(sim.addPlane("compactionPlate", Vec3(0, 0, top), Vec3(0, 0, -1), materials.wall))};
+                if (settings.compaction == CompactionControl::Force) {
+                    // velocity = gain (target - measured), full speed with no contact
+                    sim.setWallServo(static_cast<int>(values["plate"][0]), Vec3(0, 0, -1), force,
+                                     settings.compactionSpeed / force, settings.compactionSpeed);
+                } else {
+                    if (!(settings.compactionLevel < top))
+                        log.line("compaction: the plate starts at " + formatNumber(top) + " m, below its target level " +
+                                 formatNumber(settings.compactionLevel) + " m; it stays put");
+                    sim.setWallVelocity(static_cast<int>(values["plate"][0]),
+                                        Vec3(0, 0, settings.compactionLevel < top ? -settings.compactionSpeed : 0.0));
+                }
+            }
+            const int plate = static_cast<int>(valueOf(values, "plate", checkpoints.resumeSource));
+            std::function<void()> control;
+            std::function<bool()> arrived;
+            if (settings.compaction == CompactionControl::Force) {
+                arrived = [&sim, plate, force] { return -sim.walls()[plate].force.z() > 0.95 * force; };
+            } else {
+                control = [&sim, plate, &settings] {
+                    if (sim.walls()[plate].point.z() <= settings.compactionLevel) sim.setWallVelocity(plate, Vec3::Zero());
+                };
+                arrived = [&sim, plate] { return sim.walls()[plate].velocity.z() == 0.0; };
+            }
+            chain.run(sim, settings.compactionRatio, settings.compactionMaxTime, control, arrived);
+            log.line("compaction: plate at " + formatNumber(sim.walls()[plate].point.z()) + " m, pressure on the bed " +
+                     formatNumber(-sim.walls()[plate].force.z() / settings.densityScale / plateArea) +
+                     " Pa at the real density");
+            state = sim.saveState();
+            chain.end(state);
+        }
+    }
+
+    // ---- trim to the section (centroid rule), the slopes, and settling as rigid particles ----------------
+    if (const auto start = chain.begin("settle"); start != PhaseChain::Start::Done) {
+        core::Simulation bed;
+        if (start == PhaseChain::Start::Fresh) {
+            std::vector<double>& kept = values["keptTemplate"];
+            state = trimToSection(state, section, periodic, kept);
+            values["trimmed"] = {static_cast<double>(result.placed - kept.size())};
+            log.line("trim: removed " + std::to_string(result.placed - kept.size()) +
+                     " particles whose centroid lies outside the section; " + std::to_string(kept.size()) + " remain");
+            bed.loadState(state);
+            if (settings.slopeWalls) addSlopeWalls(bed, state, section, mirrored, materials.wall);
+            core::Settings settleSettings = bed.settings();
+            settleSettings.localDamping = settings.relaxDamping;
+            bed.setSettings(settleSettings);
+            bed.setAutomaticTimeStep(settings.timeStepSafety);
         } else {
-            if (!(settings.compactionLevel < top))
-                log.line("compaction: the plate starts at " + formatNumber(top) + " m, below its target level " +
-                         formatNumber(settings.compactionLevel) + " m; it stays put");
-            sim.setWallVelocity(plate, Vec3(0, 0, settings.compactionLevel < top ? -settings.compactionSpeed : 0.0));
-            control = [&sim, plate, &settings] {
-                if (sim.walls()[plate].point.z() <= settings.compactionLevel) sim.setWallVelocity(plate, Vec3::Zero());
-            };
-            arrived = [&sim, plate, &settings] { return sim.walls()[plate].velocity.z() == 0.0; };
+            bed.loadState(state);
         }
-        result.phases.push_back(
-            runPhase(sim, "compact", settings.compactionRatio, settings.compactionMaxTime, phaseControl(settings), control, arrived));
-        log.line("compaction: plate at " + formatNumber(sim.walls()[plate].point.z()) + " m, pressure on the bed " +
-                 formatNumber(-sim.walls()[plate].force.z() / settings.densityScale / plateArea) +
-                 " Pa at the real density");
+        chain.run(bed, settings.relaxRatio, settings.relaxMaxTime);
+        state = bed.saveState();
+        chain.end(state);
     }
-
-    // ---- trim to the section (centroid rule) ------------------------------------------------------------
-    core::State state = sim.saveState();
-    std::vector<bool> keep(state.radius.size(), true);
+    result.trimmed = static_cast<std::size_t>(valueOf(values, "trimmed", checkpoints.resumeSource));
     std::vector<int> keptTemplate;
-    for (std::size_t c = 0; c < state.clumpMass.size(); ++c) {
-        const Vec3& x = state.clumpPosition[c];
-        if (section.base().contains(geometry::Vec2(x.x(), x.z()))) keptTemplate.push_back(clumpTemplate[c]);
-        else {
-            ++result.trimmed;
-            for (int k = state.clumpBegin[c]; k < state.clumpEnd[c]; ++k) keep[k] = false;
-        }
-    }
-    state = core::keepSpheres(state, keep);
-    // floor and ends stay; the plate and the vertical sides go (the lists are rebuilt on loading)
-    state.walls = periodic ? std::vector<core::Wall>{state.walls[floorWall]}
-                           : std::vector<core::Wall>{state.walls[floorWall], state.walls[endLowWall], state.walls[endHighWall]};
-    state.prepared = false;
-    state.energyStarted = false;
-    result.clusterTemplate = keptTemplate;
-    log.line("trim: removed " + std::to_string(result.trimmed) + " particles whose centroid lies outside the section; " +
-             std::to_string(keptTemplate.size()) + " remain");
-
-    // ---- the slopes: walls just outside the trimmed surface, or free ----------------------------------------
-    core::Simulation bed;
-    bed.loadState(state);
-    if (settings.slopeWalls) {
-        const double slope = section.size().slope;
-        for (int side : {-1, 1}) {
-            if (mirrored && side < 0) continue; // the mirror stands for the other slope
-            const Vec3 normal = Vec3(-side, 0.0, -slope).normalized();
-            Vec3 point(side * halfWidth, 0.0, 0.0);
-            double clearance = 0;
-            for (std::size_t k = 0; k < state.radius.size(); ++k)
-                clearance = std::min(clearance, normal.dot(state.position[k] - point) - state.radius[k]);
-            point += clearance * normal; // moved out until no sphere touches it
-            bed.addPlane(side < 0 ? "slopeLow" : "slopeHigh", point, normal, materials.wall);
-        }
-    }
-
-    // ---- settle the trimmed bed as rigid particles, mass still scaled ----------------------------------------
-    core::Settings settleSettings = bed.settings();
-    settleSettings.localDamping = settings.relaxDamping;
-    bed.setSettings(settleSettings);
-    bed.setAutomaticTimeStep(settings.timeStepSafety);
-    result.phases.push_back(runPhase(bed, "settle", settings.relaxRatio, settings.relaxMaxTime, phaseControl(settings)));
+    for (double t : values["keptTemplate"]) keptTemplate.push_back(static_cast<int>(t));
 
     // ---- unload: weight back to the real one -------------------------------------------------------------------
     // Gravity / densityScale on densityScale times the mass gives the real weight, so the contacts unload
     // elastically to the forces of the real bed while the clumps' long step still holds.
-    core::Settings unload = bed.settings();
-    unload.gravity = Vec3(0, 0, -settings.gravity / settings.densityScale);
-    bed.setSettings(unload);
-    result.phases.push_back(runPhase(bed, "unload", settings.relaxRatio, settings.relaxMaxTime, phaseControl(settings)));
+    if (const auto start = chain.begin("unload"); start != PhaseChain::Start::Done) {
+        if (start == PhaseChain::Start::Fresh) state.settings.gravity = Vec3(0, 0, -settings.gravity / settings.densityScale);
+        core::Simulation bed;
+        bed.loadState(state);
+        chain.run(bed, settings.relaxRatio, settings.relaxMaxTime);
+        state = bed.saveState();
+        chain.end(state);
+    }
 
     // ---- bonded clusters at the real density and gravity: the same forces, so a short check ----------------
-    state = clumpsToClusters(bed.saveState(), templates, keptTemplate, materials.ballast.density, materials.bond);
-    state.settings.gravity = Vec3(0, 0, -settings.gravity);
-    state.settings.trackEnergy = true; // the energy guard watches the bonded bed from here on
-    core::Simulation clusters;
-    clusters.loadState(state);
-    clusters.setAutomaticTimeStep(settings.timeStepSafety);
-    const std::size_t brokenBefore = clusters.bondBreaks().size();
-    // the clusters start from the clumps' equilibrium, so only the ratio is waited for
-    PhaseReport relax = runPhase(clusters, "relax", settings.relaxRatio, settings.relaxMaxTime, phaseControl(settings), {}, {}, false);
-    result.phases.push_back(relax);
-    result.bondsBrokenWhileRelaxing = clusters.bondBreaks().size() - brokenBefore;
+    if (const auto start = chain.begin("relax"); start != PhaseChain::Start::Done) {
+        if (start == PhaseChain::Start::Fresh) {
+            state = clumpsToClusters(state, templates, keptTemplate, materials.ballast.density, materials.bond);
+            state.settings.gravity = Vec3(0, 0, -settings.gravity);
+            state.settings.trackEnergy = true; // the energy guard watches the bonded bed from here on
+        }
+        core::Simulation clusters;
+        clusters.loadState(state);
+        if (start == PhaseChain::Start::Fresh) {
+            clusters.setAutomaticTimeStep(settings.timeStepSafety);
+            values["breaksBeforeRelax"] = {static_cast<double>(clusters.bondBreaks().size())};
+        }
+        // the clusters start from the clumps' equilibrium, so only the ratio is waited for
+        chain.run(clusters, settings.relaxRatio, settings.relaxMaxTime, {}, {}, false);
+        state = clusters.saveState();
+        chain.end(state);
+    }
+    result.phases = chain.reports();
+    const PhaseReport& relax = result.phases.back();
+    result.bondsBrokenWhileRelaxing =
+        state.breaks.size() - static_cast<std::size_t>(valueOf(values, "breaksBeforeRelax", checkpoints.resumeSource));
     if (!relax.converged)
         throw NumericalError("relax: the unbalanced-force ratio is " + formatNumber(relax.finalRatio) + " after " +
                              formatNumber(relax.simulatedTime) + " s, above the target " +
                              formatNumber(settings.relaxRatio) +
                              "; raise relax.maxTime or relax.ratio in system/packBedDict");
-    result.state = clusters.saveState();
+    result.clusterTemplate = keptTemplate;
+    result.state = state;
     return result;
 }
 

@@ -82,11 +82,14 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
     PhaseReport report;
     report.name = name;
     Stopwatch clock;
-    const double start = sim.time();
-    const std::int64_t firstStep = sim.stepCount();
+    const PhaseResume* resume = settings.resume;
+    const double start = resume ? resume->startTime : sim.time();
+    const std::int64_t firstStep = resume ? resume->firstStep : sim.stepCount();
+    const double wallBefore = resume ? resume->wallTime : 0.0;
     const double expectedSteps = maxTime / sim.timeStep();
     Progress progress(name, expectedSteps, settings.progressInterval);
-    double ratio = INFINITY, peakKinetic = 0;
+    double ratio = INFINITY, peakKinetic = resume ? resume->peakKinetic : 0.0;
+    const bool checkpoints = settings.checkpointEvery > 0 && settings.checkpoint;
     while (sim.time() - start < maxTime) {
         sim.step(settings.checkInterval);
         if (everyCheck) everyCheck();
@@ -101,16 +104,117 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
             report.converged = true;
             break;
         }
+        const std::int64_t checks = (sim.stepCount() - firstStep) / settings.checkInterval;
+        if (checkpoints && checks % settings.checkpointEvery == 0 && sim.time() - start < maxTime)
+            settings.checkpoint(sim, PhaseResume{start, firstStep, peakKinetic, wallBefore + clock.seconds()});
     }
     progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio), true);
     report.steps = sim.stepCount() - firstStep;
     report.simulatedTime = sim.time() - start;
-    report.wallTime = clock.seconds();
+    report.wallTime = wallBefore + clock.seconds();
     report.finalRatio = ratio;
     Log::instance().line(name + ": " + (report.converged ? "reached" : "did not reach") + " ratio " +
                          formatNumber(ratioTarget) + " after " + std::to_string(report.steps) + " steps, " +
                          formatNumber(report.simulatedTime) + " s simulated, " + formatDuration(report.wallTime));
     return report;
+}
+
+namespace {
+// A report as numbers: steps, simulated time, wall time, final ratio, converged.
+constexpr std::size_t kReportWidth = 5;
+constexpr const char* kReportsKey = "chain.reports";
+constexpr const char* kWithinKey = "chain.within"; // startTime, firstStep, peakKinetic, wallTime
+constexpr const char* kCountKey = "chain.checkpoints";
+constexpr const char* kValuePrefix = "chain.value.";
+
+const std::vector<double>& recordEntry(const CheckpointRecord& record, const std::string& key, std::size_t width,
+                                       const std::string& source) {
+    const auto it = record.find(key);
+    if (it == record.end() || (width > 0 && it->second.size() % width != 0))
+        throw InputError(source + ": the checkpoint's record has no valid '" + key +
+                         "'; it was not written by this stage's tool. Start again with -overwrite");
+    return it->second;
+}
+} // namespace
+
+PhaseChain::PhaseChain(const StageCheckpoints& checkpoints, PhaseControl control)
+    : checkpoints_(checkpoints), control_(std::move(control)) {
+    if (!checkpoints.resumeState || !checkpoints.resumeRecord) return;
+    const CheckpointRecord& record = *checkpoints.resumeRecord;
+    const std::string& source = checkpoints.resumeSource;
+    const std::vector<double>& reports = recordEntry(record, kReportsKey, kReportWidth, source);
+    for (std::size_t k = 0; k < reports.size(); k += kReportWidth) {
+        PhaseReport r;
+        r.steps = static_cast<std::int64_t>(reports[k]);
+        r.simulatedTime = reports[k + 1];
+        r.wallTime = reports[k + 2];
+        r.finalRatio = reports[k + 3];
+        r.converged = reports[k + 4] != 0;
+        reports_.push_back(r);
+    }
+    const std::vector<double>& within = recordEntry(record, kWithinKey, 0, source);
+    if (within.size() == 4)
+        within_ = PhaseResume{within[0], static_cast<std::int64_t>(within[1]), within[2], within[3]};
+    else if (!within.empty())
+        throw InputError(source + ": the checkpoint's '" + std::string(kWithinKey) + "' has " +
+                         std::to_string(within.size()) + " numbers where 0 or 4 belong; start again with -overwrite");
+    count_ = static_cast<int>(recordEntry(record, kCountKey, 1, source).at(0));
+    const std::string prefix = kValuePrefix;
+    for (const auto& [key, numbers] : record)
+        if (key.compare(0, prefix.size(), prefix) == 0) values_[key.substr(prefix.size())] = numbers;
+    resumeState_ = *checkpoints.resumeState;
+    resuming_ = true;
+}
+
+PhaseChain::Start PhaseChain::begin(const std::string& name) {
+    const std::size_t index = names_.size();
+    names_.push_back(name);
+    if (index < reports_.size()) {
+        reports_[index].name = name;
+        return Start::Done;
+    }
+    resuming_ = false;
+    if (within_)
+        Log::instance().line(name + ": goes on from the checkpoint at t = " + formatNumber(resumeState_.time) + " s, " +
+                             std::to_string(resumeState_.steps - within_->firstStep) + " steps into the phase");
+    return within_ ? Start::Continue : Start::Fresh;
+}
+
+PhaseReport PhaseChain::run(core::Simulation& sim, double ratioTarget, double maxTime, const std::function<void()>& everyCheck,
+                            const std::function<bool()>& ready, bool waitForKineticDecay) {
+    PhaseControl control = control_;
+    const std::optional<PhaseResume> resume = within_;
+    within_.reset();
+    control.resume = resume ? &*resume : nullptr;
+    phaseStart_ = resume ? resume->startTime : sim.time();
+    control.checkpoint = [this](core::Simulation& running, const PhaseResume& where) {
+        const core::State saved = running.saveState();
+        checkpoint(saved, &where);
+        running.loadState(saved);
+    };
+    PhaseReport report = runPhase(sim, names_.back(), ratioTarget, maxTime, control, everyCheck, ready, waitForKineticDecay);
+    reports_.push_back(report);
+    return report;
+}
+
+void PhaseChain::record(PhaseReport report) {
+    report.name = names_.back();
+    reports_.push_back(report);
+}
+
+void PhaseChain::end(const core::State& state) { checkpoint(state, nullptr); }
+
+void PhaseChain::checkpoint(const core::State& state, const PhaseResume* within) {
+    if (!checkpoints_.sink) return;
+    CheckpointRecord record;
+    std::vector<double>& reports = record[kReportsKey];
+    for (const PhaseReport& r : reports_)
+        reports.insert(reports.end(), {static_cast<double>(r.steps), r.simulatedTime, r.wallTime, r.finalRatio, r.converged ? 1.0 : 0.0});
+    record[kWithinKey] = within ? std::vector<double>{within->startTime, static_cast<double>(within->firstStep), within->peakKinetic, within->wallTime}
+                                : std::vector<double>{};
+    record[kCountKey] = {static_cast<double>(++count_)};
+    for (const auto& [key, numbers] : values_) record[kValuePrefix + key] = numbers;
+    checkpoints_.sink->checkpoint(count_, state, record);
 }
 
 double topOfBed(const core::Simulation& sim) {

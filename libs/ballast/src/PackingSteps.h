@@ -4,10 +4,13 @@
 // ratio criterion, and the change from rigid particles to bonded clusters.
 
 #include "bdem/ballast/BedPacking.h"
+#include "bdem/ballast/StageCheckpoints.h"
 #include "bdem/core/Simulation.h"
 
 #include <array>
 #include <functional>
+#include <map>
+#include <optional>
 #include <unordered_map>
 
 namespace bdem::ballast {
@@ -32,11 +35,25 @@ private:
     std::unordered_map<std::uint64_t, std::vector<std::pair<Vec3, double>>> cells_;
 };
 
-/// How often a phase checks its end and reports.
+/// Where a phase stopped at a checkpoint stood, so that it goes on as if it had not stopped.
+struct PhaseResume {
+    double startTime = 0;        ///< simulated time at which the phase began [s]
+    std::int64_t firstStep = 0;  ///< the step count then
+    double peakKinetic = 0;      ///< the phase's largest kinetic energy so far [J]
+    double wallTime = 0;         ///< wall time spent in it before [s]
+};
+
+/// How often a phase checks its end and reports, and its checkpoints.
 struct PhaseControl {
     int checkInterval = 200;
     double kineticDecay = 0.01;
     double progressInterval = 5.0;
+    /// Every checkpointEvery checks (counted from the phase's first step, so a resumed phase keeps the
+    /// same rhythm) `checkpoint` gets the simulation and where the phase stands; it leaves the simulation
+    /// as a run resumed from that checkpoint would find it. 0 or no function: none.
+    int checkpointEvery = 0;
+    std::function<void(core::Simulation&, const PhaseResume&)> checkpoint;
+    const PhaseResume* resume = nullptr; ///< the phase continues from a checkpoint
 };
 
 /// Step until the particle ratio is below ratioTarget (checked every checkInterval steps) or maxTime
@@ -46,6 +63,54 @@ struct PhaseControl {
 PhaseReport runPhase(core::Simulation& sim, const std::string& name, double ratioTarget, double maxTime,
                      const PhaseControl& control, const std::function<void()>& everyCheck = {},
                      const std::function<bool()>& ready = {}, bool waitForKineticDecay = true);
+
+/// A stage run as a chain of named phases (packBed's rain, compaction, ...), with a checkpoint at the end
+/// of each phase and every checkpointEvery checks within one, and resumed from any of them bit for bit:
+/// a phase that had ended is skipped (its report kept), the one in progress goes on where it stood, and
+/// the stage's own numbers (values: what a skipped step had computed) come back. Every phase starts from
+/// a State loaded into a new Simulation, and every checkpoint within a phase reloads the saved state, so
+/// that a run that never stopped and a resumed one take the same path.
+class PhaseChain {
+public:
+    PhaseChain(const StageCheckpoints& checkpoints, PhaseControl control);
+
+    enum class Start {
+        Done,     ///< it had ended before the checkpoint the run resumed from
+        Fresh,    ///< it starts now: set it up and run it
+        Continue  ///< the checkpoint fell within it: state() is where it stood, set up already
+    };
+    Start begin(const std::string& name);
+    /// Resumed and no phase has started yet: state() is what the first phase not done starts or goes on from.
+    bool resuming() const { return resuming_; }
+    const core::State& state() const { return resumeState_; }
+    /// Simulated time at which the phase begun last started [s].
+    double phaseStart() const { return phaseStart_; }
+
+    /// Run the phase begun on `sim` to its criterion (runPhase, with the chain's checkpoints).
+    PhaseReport run(core::Simulation& sim, double ratioTarget, double maxTime, const std::function<void()>& everyCheck = {},
+                    const std::function<bool()>& ready = {}, bool waitForKineticDecay = true);
+    /// The report of a phase begun that does not step (placement).
+    void record(PhaseReport report);
+    /// The phase begun has ended with `state`: the checkpoint at its end.
+    void end(const core::State& state);
+
+    std::map<std::string, std::vector<double>>& values() { return values_; }
+    const std::vector<PhaseReport>& reports() const { return reports_; }
+
+private:
+    void checkpoint(const core::State& state, const PhaseResume* within);
+
+    StageCheckpoints checkpoints_;
+    PhaseControl control_;
+    std::vector<PhaseReport> reports_;
+    std::vector<std::string> names_; ///< of the phases begun
+    std::map<std::string, std::vector<double>> values_;
+    core::State resumeState_;
+    std::optional<PhaseResume> within_; ///< the checkpoint resumed from fell within a phase
+    bool resuming_ = false;
+    double phaseStart_ = 0;
+    int count_ = 0;
+};
 
 /// Highest sphere top.
 double topOfBed(const core::Simulation& sim);

@@ -54,7 +54,13 @@ private:
     std::vector<double> h_;
 };
 
-PhaseControl phaseControl(const RelaxSettings& r) { return {r.checkInterval, r.kineticDecay, r.progressInterval}; }
+PhaseControl phaseControl(const RelaxSettings& r) {
+    PhaseControl control;
+    control.checkInterval = r.checkInterval;
+    control.kineticDecay = r.kineticDecay;
+    control.progressInterval = r.progressInterval;
+    return control;
+}
 
 RelaxOutcome relax(const core::State& state, const RelaxSettings& r, bool waitForKineticDecay = true) {
     requireSet(r.stepFactor, "RelaxSettings.stepFactor");

@@ -333,6 +333,9 @@ void Simulation::loadState(const State& s) {
         // the first step prepares everything, as for a new scene: no history is carried into it from
         // neighbour tables that may belong to other spheres or walls (after keepSpheres or a wall change)
         forEachColumn(st_, Drop{});
+        // the step limit's warm start too: it belongs to the bodies and contacts of the run before
+        for (auto* mode : {&st_.stepModeTranslation, &st_.stepModeRotation, &st_.clumpStepModeTranslation, &st_.clumpStepModeRotation})
+            mode->clear();
         st_.prepared = false;
         return;
     }

@@ -165,10 +165,12 @@ SpectralStep Simulation::spectralTimeStep(int maxIterations, double tolerance) {
     };
 
     // start from the last estimate's vector when the bodies are the same (a warm start), else a fixed one
-    if (spectralVector_.size() == 6 * bodies) {
+    const bool warm = st_.stepModeTranslation.size() == n && st_.stepModeRotation.size() == n &&
+                      st_.clumpStepModeTranslation.size() == clumps && st_.clumpStepModeRotation.size() == clumps && n > 0;
+    if (warm) {
         for (std::size_t b = 0; b < bodies; ++b) {
-            x[b].u = Vec3(spectralVector_[6 * b], spectralVector_[6 * b + 1], spectralVector_[6 * b + 2]);
-            x[b].theta = Vec3(spectralVector_[6 * b + 3], spectralVector_[6 * b + 4], spectralVector_[6 * b + 5]);
+            x[b].u = b < n ? st_.stepModeTranslation[b] : st_.clumpStepModeTranslation[b - n];
+            x[b].theta = b < n ? st_.stepModeRotation[b] : st_.clumpStepModeRotation[b - n];
         }
     } else {
         for (std::size_t b = 0; b < bodies; ++b) {
@@ -186,7 +188,8 @@ SpectralStep Simulation::spectralTimeStep(int maxIterations, double tolerance) {
     SpectralStep result;
     double norm2 = massNorm2(x);
     if (springs.empty() || !(norm2 > 0)) {
-        spectralVector_.clear();
+        for (auto* mode : {&st_.stepModeTranslation, &st_.stepModeRotation, &st_.clumpStepModeTranslation, &st_.clumpStepModeRotation})
+            mode->clear();
         return result; // nothing touches: no limit from the contacts
     }
     double previous = 0;
@@ -210,12 +213,14 @@ SpectralStep Simulation::spectralTimeStep(int maxIterations, double tolerance) {
         if (it > 0 && result.relativeChange < tolerance) break;
         previous = rayleigh;
     }
-    spectralVector_.resize(6 * bodies);
-    for (std::size_t b = 0; b < bodies; ++b)
-        for (int k = 0; k < 3; ++k) {
-            spectralVector_[6 * b + k] = x[b].u[k];
-            spectralVector_[6 * b + 3 + k] = x[b].theta[k];
-        }
+    st_.stepModeTranslation.resize(n);
+    st_.stepModeRotation.resize(n);
+    st_.clumpStepModeTranslation.resize(clumps);
+    st_.clumpStepModeRotation.resize(clumps);
+    for (std::size_t b = 0; b < bodies; ++b) {
+        (b < n ? st_.stepModeTranslation[b] : st_.clumpStepModeTranslation[b - n]) = x[b].u;
+        (b < n ? st_.stepModeRotation[b] : st_.clumpStepModeRotation[b - n]) = x[b].theta;
+    }
     result.contacts = springs.size();
     result.criticalStep = result.largestEigenvalue > 0 ? 2.0 / std::sqrt(result.largestEigenvalue) : INFINITY;
     return result;

@@ -24,6 +24,12 @@ namespace {
 core::State everyFeatureState(int steps = 2000, bool mirrored = false) {
     core::Simulation sim;
     const int clump = buildEveryFeatureScene(sim, 1);
+    {
+        // the spectral limit, so its warm-start columns are filled too
+        core::Settings settings = sim.settings();
+        settings.stepLimit = core::StepLimit::Spectral;
+        sim.setSettings(settings);
+    }
     if (mirrored) {
         // a mirror plane just behind the first layer of spheres: they meet their images
         core::Settings settings = sim.settings();

@@ -11,6 +11,7 @@
 
 #include "bdem/ballast/Cluster.h"
 #include "bdem/ballast/Materials.h"
+#include "bdem/ballast/StageCheckpoints.h"
 #include "bdem/core/State.h"
 #include "bdem/geometry/BedSection.h"
 
@@ -55,6 +56,8 @@ struct PackingSettings {
     double relaxMaxTime = 2.0; ///< [s]
 
     int checkInterval = 200; ///< steps between convergence checks
+    /// checks between checkpoints within a phase (there is one at the end of each phase too); 0: only those
+    int checkpointEvery = 100;
     double kineticDecay = 0.01; ///< a phase also needs its kinetic energy below this fraction of its peak
     int threads = 1;
     double progressInterval = 5.0; ///< [s] wall time
@@ -79,8 +82,12 @@ struct PackingResult {
 };
 
 /// Pack the bed. `templates` are the particles in the order they are placed. Throws NumericalError
-/// when the relaxation does not reach its ratio in relaxMaxTime.
+/// when the relaxation does not reach its ratio in relaxMaxTime. With checkpoints.sink, a checkpoint at
+/// the end of every phase and every checkpointEvery checks within one; with a checkpoint to resume
+/// from, the packing goes on from it and ends bit-identical to one that never stopped (`rng` is then
+/// left as the placement left it).
 PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geometry::BedSection& section,
-                      const MaterialSet& materials, const PackingSettings& settings, Random& rng);
+                      const MaterialSet& materials, const PackingSettings& settings, Random& rng,
+                      const StageCheckpoints& checkpoints = {});
 
 } // namespace bdem::ballast

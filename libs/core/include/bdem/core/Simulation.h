@@ -326,8 +326,6 @@ private:
     /// (subtracted from xj - xi); per sphere, the periods its position was outside the base one at the
     /// last rebuild [m]. Both are fixed between rebuilds and derived again on loading.
     std::vector<double> pairShift_, sphereShift_;
-    /// The last power iteration's vector (6 per body: free spheres, then clumps), its warm start.
-    std::vector<double> spectralVector_;
 
     // The energy ledger is evaluated at the last force evaluation (step n): positions x_n and, for kinetic
     // energy, v_{n-1/2} . v_{n+1/2}, which the central-difference scheme conserves exactly for a linear

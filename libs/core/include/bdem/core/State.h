@@ -134,6 +134,12 @@ struct State {
     std::vector<std::uint8_t> mirrorImage;
     std::vector<Vec3> mirrorShear, mirrorForce;
 
+    // ---- the spectral step limit's warm start -------------------------------------------------------------
+    /// The last power iteration's vector, per body (every sphere, then every clump; a clump member's entry
+    /// is unused): the next estimate starts from it, so a run continued from a saved state takes the
+    /// same steps. Optional: empty before the first estimate, and dropped with the neighbour tables.
+    std::vector<Vec3> stepModeTranslation, stepModeRotation, clumpStepModeTranslation, clumpStepModeRotation;
+
     // ---- energy ledger --------------------------------------------------------------------------------
     bool energyStarted = false;
     /// Close the ledger's balance afresh on loading (set when bodies were removed).
@@ -232,6 +238,8 @@ void forEachColumn(State& s, Visit&& visit) {
     visit(Column<double>{{"energyBondBreak", T::Spheres, "J", C::Finite, optional}, s.accBondBreak});
     visit(Column<double>{{"energyDamping", T::Spheres, "J", C::Finite, optional}, s.accDamping});
     visit(Column<double>{{"energyBoundary", T::Spheres, "J", C::Finite, optional}, s.accBoundary});
+    visit(Column<Vec3>{{"stepModeTranslation", T::Spheres, "-", C::Finite, optional}, s.stepModeTranslation});
+    visit(Column<Vec3>{{"stepModeRotation", T::Spheres, "-", C::Finite, optional}, s.stepModeRotation});
 
     // clumps (mass first)
     visit(Column<double>{{"mass", T::Clumps, "kg", C::Positive}, s.clumpMass});
@@ -254,6 +262,8 @@ void forEachColumn(State& s, Visit&& visit) {
     visit(Column<Vec3>{{"previousPosition", T::Clumps, "m", C::Finite, optional}, s.clumpPreviousPosition});
     visit(Column<Vec3>{{"previousVelocity", T::Clumps, "m/s", C::Finite, optional}, s.clumpPreviousVelocity});
     visit(Column<Quat>{{"previousOrientation", T::Clumps, "-", C::Finite, optional}, s.clumpPreviousOrientation});
+    visit(Column<Vec3>{{"stepModeTranslation", T::Clumps, "-", C::Finite, optional}, s.clumpStepModeTranslation});
+    visit(Column<Vec3>{{"stepModeRotation", T::Clumps, "-", C::Finite, optional}, s.clumpStepModeRotation});
 
     // bonds
     using B = Bond;
