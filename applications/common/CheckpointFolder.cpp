@@ -73,4 +73,21 @@ void CheckpointFolder::writeFolder(const fs::path& target, const core::State& st
     caseio::renameStep(temp, target);
 }
 
+ChainCheckpoints::ChainCheckpoints(const tool::Context& ctx, const std::string& tool, caseio::StateExtras inputExtras)
+    : folder_(ctx.caseDirectory().root() / "stages" / ("." + tool + ".work"), std::move(inputExtras)) {
+    resumed_ = folder_.resumeOrStart(ctx, saved_);
+    checkpoints_.sink = this;
+    if (resumed_) {
+        checkpoints_.resumeState = &*resumed_;
+        checkpoints_.resumeRecord = &saved_.numbers;
+        checkpoints_.resumeSource = (folder_.folder() / folder_.latest()).string();
+    }
+}
+
+void ChainCheckpoints::checkpoint(int count, const core::State& state, const ballast::CheckpointRecord& record) {
+    folder_.checkpoint("", count, state, record);
+}
+
+void ChainCheckpoints::finished() { fs::remove_all(folder_.folder()); }
+
 } // namespace bdem::apps

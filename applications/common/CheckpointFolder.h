@@ -5,6 +5,7 @@
 //
 // A checkpoint is written under a temporary name, renamed, and only then named in `latest`; the one
 // before is removed after that, so `latest` always names a whole one.
+#include "bdem/ballast/StageCheckpoints.h"
 #include "bdem/caseio/StateFile.h"
 #include "bdem/core/State.h"
 #include "bdem/tool/Tool.h"
@@ -58,6 +59,25 @@ private:
 
     std::filesystem::path folder_;
     caseio::StateExtras extras_;
+};
+
+/// The checkpoints of a tool whose stage runs as a chain of phases (packBed, placeSleeper), in its work
+/// folder stages/.TOOL.work, and the checkpoint it resumes from.
+class ChainCheckpoints : public ballast::StageCheckpointSink {
+public:
+    /// Decides, as CheckpointFolder::resumeOrStart does, whether the run resumes.
+    ChainCheckpoints(const tool::Context& ctx, const std::string& tool, caseio::StateExtras inputExtras);
+    /// For the library: where checkpoints go and, when resuming, the one to go on from.
+    const ballast::StageCheckpoints& checkpoints() const { return checkpoints_; }
+    void checkpoint(int count, const core::State& state, const ballast::CheckpointRecord& record) override;
+    /// The stage is written: the work folder goes.
+    void finished();
+
+private:
+    CheckpointFolder folder_;
+    caseio::StateExtras saved_;
+    std::optional<core::State> resumed_;
+    ballast::StageCheckpoints checkpoints_;
 };
 
 } // namespace bdem::apps

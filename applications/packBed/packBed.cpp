@@ -127,18 +127,6 @@ void writeReport(const std::filesystem::path& out, const ballast::PackingResult&
     Log::instance().line(text);
 }
 
-/// The packing's checkpoints, in the work folder that is kept until the stage is written.
-class PackingCheckpoints : public ballast::StageCheckpointSink {
-public:
-    explicit PackingCheckpoints(apps::CheckpointFolder& folder) : folder_(folder) {}
-    void checkpoint(int count, const core::State& state, const ballast::CheckpointRecord& record) override {
-        folder_.checkpoint("", count, state, record);
-    }
-
-private:
-    apps::CheckpointFolder& folder_;
-};
-
 void pack(tool::Context& ctx) {
     const ballast::MaterialSet materials = apps::readMaterials(ctx.dictionary("constant/materials"));
     const geometry::BedSection section(apps::readBedSection(ctx.dictionary("constant/bedSection")), "constant/bedSection");
@@ -154,18 +142,8 @@ void pack(tool::Context& ctx) {
     rng.restore(input.rng); // continue the gradation's stream
 
     caseio::StageWriter stage(ctx.caseDirectory(), "packBed", ctx.overwrite());
-    apps::CheckpointFolder folder(ctx.caseDirectory().root() / "stages" / ".packBed.work", input);
-    PackingCheckpoints sink(folder);
-    caseio::StateExtras saved;
-    const std::optional<core::State> resumed = folder.resumeOrStart(ctx, saved);
-    ballast::StageCheckpoints checkpoints;
-    checkpoints.sink = &sink;
-    if (resumed) {
-        checkpoints.resumeState = &*resumed;
-        checkpoints.resumeRecord = &saved.numbers;
-        checkpoints.resumeSource = (folder.folder() / folder.latest()).string();
-    }
-    const ballast::PackingResult result = ballast::packBed(templates, section, materials, settings, rng, checkpoints);
+    apps::ChainCheckpoints checkpoints(ctx, "packBed", input);
+    const ballast::PackingResult result = ballast::packBed(templates, section, materials, settings, rng, checkpoints.checkpoints());
 
     const auto measures = ballast::measureBed(result.state, section.base(), section.size().modelLength, sieveSizes,
                                               static_cast<std::uint64_t>(ctx.control().integer("run.seed")));
@@ -183,7 +161,7 @@ void pack(tool::Context& ctx) {
     ctx.stageInfo().set("coordination", formatNumber(measures.coordination));
     ctx.stageInfo().set("end", tool::timestamp());
     stage.commit(ctx.stageInfo());
-    std::filesystem::remove_all(folder.folder());
+    checkpoints.finished();
 }
 
 } // namespace

@@ -1,7 +1,9 @@
 // placeSleeper: remove the ballast inside the sleeper solid, build the sleeper as a rigid clump at its
 // design level, fill cribs and shoulders to the section and relax. Reports sleeper mass, volume and
-// sphere count, ballast removed and added, seating level and base contact coverage.
+// sphere count, ballast removed and added, seating level and base contact coverage; checkpoints in the
+// fill and the relaxation, which -resume continues from, bit for bit.
 #include "CaseDictionaries.h"
+#include "CheckpointFolder.h"
 #include "StageReports.h"
 
 #include "bdem/ballast/Cluster.h"
@@ -68,6 +70,9 @@ const config::Schema& placeSleeperDict() {
             .choice("relax.sleeper", "free", {"free", "held"},
                     "free: the sleeper seats itself under its weight in the final relaxation; held: it stays where it was built");
         apps::addRelaxationKeys(s);
+        s.integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e7),
+                  "convergence checks between checkpoints within the fill and a bonded relaxation, which -resume "
+                  "continues from (there is one at the end of every phase too); 0: only those [-]");
         return s;
     }();
     return schema;
@@ -131,6 +136,7 @@ ballast::SleeperPlacementSettings readSettings(const config::Dictionary& d, int 
     s.fillMaxTime = d.real("fill.maxTime");
     s.sleeperFree = d.choice<bool>("relax.sleeper", {{"free", true}, {"held", false}});
     s.relax = apps::readRelaxation(d, threads, progress);
+    s.checkpointEvery = static_cast<int>(d.integer("output.checkpointEvery"));
     return s;
 }
 
@@ -171,7 +177,9 @@ void place(tool::Context& ctx) {
     rng.restore(input.rng);
 
     caseio::StageWriter stage(ctx.caseDirectory(), "placeSleeper", ctx.overwrite());
-    const auto result = ballast::placeSleeper(bed, templates, section, materials, solid, fasteners, settings, rng);
+    apps::ChainCheckpoints checkpoints(ctx, "placeSleeper", input);
+    const auto result = ballast::placeSleeper(bed, templates, section, materials, solid, fasteners, settings, rng,
+                                              checkpoints.checkpoints());
 
     core::Simulation sim;
     sim.loadState(result.state);
@@ -194,6 +202,7 @@ void place(tool::Context& ctx) {
     info.set("baseCoverage", formatNumber(support.coverage));
     info.set("end", tool::timestamp());
     stage.commit(info);
+    checkpoints.finished();
 }
 
 } // namespace
@@ -204,6 +213,6 @@ int main(int argc, char** argv) {
                               "packBed",
                               "placeSleeper",
                               {&placeSleeperDict(), &sleeperSchema(), &apps::materialsSchema(), &apps::bedSectionSchema()},
-                              false};
+                              true};
     return tool::run(argc, argv, spec, place);
 }

@@ -1,6 +1,8 @@
 // voidSleeper: remove the ballast in the void regions under the sleeper (a named support case or boxes
 // and meshes) and relax. `normal` writes the stage unchanged, so every case runs the same chain.
+// Checkpoints in and after each relaxation pass, which -resume continues from, bit for bit.
 #include "CaseDictionaries.h"
+#include "CheckpointFolder.h"
 #include "StageReports.h"
 
 #include "bdem/ballast/SleeperPlacement.h"
@@ -40,6 +42,9 @@ const config::Schema& voidSleeperDict() {
             .choice("relax.sleeper", "held", {"held", "free"},
                     "held: the sleeper stays where it is while the bed settles around the voids; free: it may follow");
         apps::addRelaxationKeys(s);
+        s.integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e7),
+                  "convergence checks between checkpoints within a bonded relaxation, which -resume continues from "
+                  "(there is one at the end of every phase too); 0: only those [-]");
         return s;
     }();
     return schema;
@@ -88,6 +93,7 @@ ballast::VoidSettings readSettings(const config::Dictionary& d, int threads, dou
     s.sleeperHeld = d.choice<bool>("relax.sleeper", {{"held", true}, {"free", false}});
     s.maxPasses = static_cast<int>(d.integer("void.passes"));
     s.relax = apps::readRelaxation(d, threads, progress);
+    s.checkpointEvery = static_cast<int>(d.integer("output.checkpointEvery"));
     return s;
 }
 
@@ -138,7 +144,8 @@ void makeVoids(tool::Context& ctx) {
     Log::instance().line("support case " + caseName + ": " + std::to_string(regions.size()) + " void region(s)");
 
     caseio::StageWriter stage(ctx.caseDirectory(), "voidSleeper", ctx.overwrite());
-    const ballast::VoidResult result = ballast::voidSleeper(placed, sleeper, regions, settings);
+    apps::ChainCheckpoints checkpoints(ctx, "voidSleeper", extras);
+    const ballast::VoidResult result = ballast::voidSleeper(placed, sleeper, regions, settings, checkpoints.checkpoints());
 
     core::Simulation sim;
     sim.loadState(result.state);
@@ -161,6 +168,7 @@ void makeVoids(tool::Context& ctx) {
     info.set("baseCoverage", formatNumber(support.coverage));
     info.set("end", tool::timestamp());
     stage.commit(info);
+    checkpoints.finished();
 }
 
 } // namespace
@@ -171,6 +179,6 @@ int main(int argc, char** argv) {
                               "placeSleeper",
                               "voidSleeper",
                               {&voidSleeperDict(), &apps::bedSectionSchema()},
-                              false};
+                              true};
     return tool::run(argc, argv, spec, makeVoids);
 }

@@ -33,9 +33,9 @@ add_test(NAME apps.killBattery COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/killBattery.s
 set_tests_properties(apps.killBattery PROPERTIES LABELS apps TIMEOUT 900 FIXTURES_REQUIRED tutorialBed
                                                  RESOURCE_LOCK tutorialRuns PROCESSORS 2)
 
-add_test(NAME apps.packBedResume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packBedResume.sh ${PROJECT_BINARY_DIR}/bin
+add_test(NAME apps.stageResume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/stageResume.sh ${PROJECT_BINARY_DIR}/bin
                                          ${BDEM_TUTORIAL_WORK})
-set_tests_properties(apps.packBedResume PROPERTIES LABELS apps TIMEOUT 600 FIXTURES_REQUIRED tutorialBed
+set_tests_properties(apps.stageResume PROPERTIES LABELS apps TIMEOUT 600 FIXTURES_REQUIRED tutorialBed
                                                    RESOURCE_LOCK tutorialRuns PROCESSORS 2)
 
 add_test(NAME apps.damageCorpus COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/damageCorpus.sh ${PROJECT_BINARY_DIR}/bin
@@ -61,7 +61,7 @@ set_tests_properties(apps.mirrorHalf PROPERTIES LABELS apps TIMEOUT 900 PROCESSO
 # gains only 1.35 times from its second thread (runCyclic at the test preset, 1 cycle at 500 Hz: 4.3 s on
 # one, 3.2 s on two), so there they run on one thread each (BDEM_TEST_THREADS), two tests at a time.
 if(BDEM_SANITIZE)
-  set_tests_properties(apps.loadTests apps.extremes apps.killBattery apps.packBedResume apps.sleeperPaths apps.periodicBay
+  set_tests_properties(apps.loadTests apps.extremes apps.killBattery apps.stageResume apps.sleeperPaths apps.periodicBay
                        apps.mirrorHalf PROPERTIES PROCESSORS 1 RESOURCE_LOCK ""
                        ENVIRONMENT "BDEM_TEST_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
   set_tests_properties(apps.sleeperInput apps.damageCorpus PROPERTIES RESOURCE_LOCK "")

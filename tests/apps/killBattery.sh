@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # A SIGKILL at each rename of each tool's commit (the stage's two renames and the two that publish its
-# postProcessing folder), at the checkpoints of packBed, runCyclic and pushLateral (and runCyclic's snapshots), and
+# postProcessing folder), at the checkpoints of every tool that simulates (and runCyclic's snapshots), and
 # at every rename of the tools that do not simulate (their file writes too), on a copy of the normal
 # tutorial after its -test run
 # (the tutorialBed fixture). Every tool runs with -overwrite over its existing stage, the path that has
@@ -9,7 +9,7 @@
 #   - the next tool to start (here one given a bad -set, so it stops right after its recovery) leaves the
 #     killed tool's stage whole: the old one or the new one, never none, and its postProcessing folder is
 #     that stage's (same commit id); no other stage changed; nothing temporary is left;
-#   - the killed tool run again (packBed, runCyclic and pushLateral with -resume) ends with the same state as an
+#   - the killed tool run again (all but generateGradation and analyseBreakage with -resume) ends with the same state as an
 #     uninterrupted run.
 # Usage: killBattery.sh BIN_DIR WORK_DIR [TOOL...]   (default: every tool, or those in $BDEM_KILL_TOOLS)
 set -uo pipefail
@@ -50,7 +50,7 @@ total=0
 for tool in "${tools[@]}"; do
   read -r -a extra <<<"$(fastArgs "$tool")"
   run=("$bin/$tool" -case . -overwrite "${test[@]}" "${extra[@]}")
-  case "$tool" in packBed|runCyclic|pushLateral) run+=(-resume) ;; esac
+  case "$tool" in packBed|placeSleeper|voidSleeper|runCyclic|pushLateral) run+=(-resume) ;; esac
   # the uninterrupted reference, listing its renames
   rm -rf "$work/case" && cp -r "$work/pristine" "$work/case" && cd "$work/case" || exit 1
   oldContent=$(content "stages/$tool")
@@ -89,7 +89,7 @@ for tool in "${tools[@]}"; do
     # and the killed tool, run again, completes as the uninterrupted run did: after every kill for the quick
     # tools and those that resume, for the others after the kill between the commit's two renames
     case "$tool" in
-      generateGradation|voidSleeper|analyseBreakage|packBed|runCyclic|pushLateral) ;;
+      generateGradation|voidSleeper|analyseBreakage|packBed|placeSleeper|runCyclic|pushLateral) ;;
       *) [ "$(sed -n "${k}p" "$work/trace")" = "$k ./stages/$tool" ] || continue ;;
     esac
     "${run[@]}" > "$work/log.again" 2>&1 || { fail "$tool: rename $k/$renames: the run after the kill failed: $(tail -3 "$work/log.again")"; continue; }

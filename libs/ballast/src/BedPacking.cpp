@@ -132,13 +132,6 @@ bool restoreRng(Random& rng, const std::vector<double>& numbers) {
     return rng.restore(words);
 }
 
-double valueOf(const std::map<std::string, std::vector<double>>& values, const std::string& key, const std::string& source) {
-    const auto it = values.find(key);
-    if (it == values.end() || it->second.size() != 1)
-        throw InputError(source + ": the checkpoint's record has no '" + key + "'; start again with -overwrite");
-    return it->second[0];
-}
-
 } // namespace
 
 PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geometry::BedSection& section,

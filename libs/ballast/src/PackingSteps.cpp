@@ -137,6 +137,13 @@ const std::vector<double>& recordEntry(const CheckpointRecord& record, const std
 }
 } // namespace
 
+double valueOf(const std::map<std::string, std::vector<double>>& values, const std::string& key, const std::string& source) {
+    const auto it = values.find(key);
+    if (it == values.end() || it->second.size() != 1)
+        throw InputError(source + ": the checkpoint's record has no '" + key + "'; start again with -overwrite");
+    return it->second[0];
+}
+
 PhaseChain::PhaseChain(const StageCheckpoints& checkpoints, PhaseControl control)
     : checkpoints_(checkpoints), control_(std::move(control)) {
     if (!checkpoints.resumeState || !checkpoints.resumeRecord) return;
@@ -181,8 +188,9 @@ PhaseChain::Start PhaseChain::begin(const std::string& name) {
 }
 
 PhaseReport PhaseChain::run(core::Simulation& sim, double ratioTarget, double maxTime, const std::function<void()>& everyCheck,
-                            const std::function<bool()>& ready, bool waitForKineticDecay) {
+                            const std::function<bool()>& ready, bool waitForKineticDecay, bool checkpointsWithin) {
     PhaseControl control = control_;
+    if (!checkpointsWithin) control.checkpointEvery = 0;
     const std::optional<PhaseResume> resume = within_;
     within_.reset();
     control.resume = resume ? &*resume : nullptr;
@@ -345,52 +353,82 @@ core::State clumpsBackToClusters(const core::State& rigid, const RigidForm& form
 
 RelaxOutcome relaxBed(const core::State& start, bool rigidParticles, double safety, double ratio, double maxTime,
                       const PhaseControl& control, double stepFactor, bool waitForKineticDecay) {
-    RelaxOutcome out;
+    PhaseChain chain(StageCheckpoints{}, control);
+    return relaxBed([&start] { return start; }, rigidParticles, safety, ratio, maxTime, stepFactor, waitForKineticDecay, chain);
+}
+
+RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParticles, double safety, double ratio,
+                      double maxTime, double stepFactor, bool waitForKineticDecay, PhaseChain& chain) {
     Log& log = Log::instance();
+    auto& values = chain.values();
+    const std::size_t first = chain.begun();
+    core::State state = chain.resuming() ? chain.state() : core::State{};
+    const std::string& source = chain.resumeSource();
+    auto breaksOf = [](const core::Simulation& sim) { return static_cast<double>(sim.bondBreaks().size()); };
+
     // the main phase, density-scaled when asked; the ledger is off while the masses are not the real ones
-    auto mainPhase = [&](core::State state, const std::string& name) {
-        const bool tracked = state.settings.trackEnergy;
-        if (stepFactor > 1.0) state.settings.trackEnergy = false;
+    if (const auto begun = chain.begin("relax"); begun != PhaseChain::Start::Done) {
+        if (begun == PhaseChain::Start::Fresh) {
+            state = start();
+            std::vector<double>& form = values["relax.rigidForm"];
+            form.clear();
+            if (rigidParticles) {
+                RigidForm rigid = clustersToClumps(state);
+                log.line("relax: " + std::to_string(rigid.rigid) + " particles relax as rigid bodies");
+                form.assign(rigid.clumpTemplate.begin(), rigid.clumpTemplate.end());
+                state = std::move(rigid.state);
+            }
+            values["relax.tracked"] = {state.settings.trackEnergy ? 1.0 : 0.0};
+            if (stepFactor > 1.0) state.settings.trackEnergy = false;
+        }
         core::Simulation sim;
         sim.loadState(state);
-        if (stepFactor > 1.0) {
-            const double most = sim.scaleInertiaForStep(stepFactor);
-            log.line(name + ": density scaling for a step up to " + formatNumber(stepFactor) +
-                     " times longer; the lightest bodies are up to " + formatNumber(most) + " times heavier");
+        if (begun == PhaseChain::Start::Fresh) {
+            if (stepFactor > 1.0) {
+                const double most = sim.scaleInertiaForStep(stepFactor);
+                log.line("relax: density scaling for a step up to " + formatNumber(stepFactor) +
+                         " times longer; the lightest bodies are up to " + formatNumber(most) + " times heavier");
+            }
+            sim.setAutomaticTimeStep(safety);
+            values["relax.breaksBefore"] = {breaksOf(sim)};
         }
-        sim.setAutomaticTimeStep(safety);
-        const std::size_t before = sim.bondBreaks().size();
-        out.phases.push_back(runPhase(sim, name, ratio, maxTime, control, {}, {}, waitForKineticDecay));
-        out.bondsBroken += sim.bondBreaks().size() - before;
+        chain.run(sim, ratio, maxTime, {}, {}, waitForKineticDecay, !(stepFactor > 1.0));
+        values["relax.broken"] = {breaksOf(sim) - valueOf(values, "relax.breaksBefore", source)};
         sim.removeInertiaScaling();
-        core::State after = sim.saveState();
-        after.settings.trackEnergy = tracked;
-        after.energyStarted = false;
-        return after;
-    };
-    core::State bonded = start;
-    if (rigidParticles) {
-        const RigidForm form = clustersToClumps(start);
-        log.line("relax: " + std::to_string(form.rigid) + " particles relax as rigid bodies");
-        bonded = clumpsBackToClusters(mainPhase(form.state, "relax"), form);
-    } else {
-        bonded = mainPhase(start, "relax");
+        state = sim.saveState();
+        state.settings.trackEnergy = valueOf(values, "relax.tracked", source) != 0;
+        state.energyStarted = false;
+        chain.end(state);
     }
-    core::Simulation sim;
-    sim.loadState(bonded);
-    sim.setAutomaticTimeStep(safety);
-    const std::size_t before = sim.bondBreaks().size();
     // from a rigid equilibrium only the bonds take up their share: the motion is already down; after a
     // bonded relaxation this phase only confirms the ratio at the real masses
-    out.phases.push_back(runPhase(sim, "bonds", ratio, maxTime, control, {}, {}, false));
-    out.bondsBroken += sim.bondBreaks().size() - before;
+    if (const auto begun = chain.begin("bonds"); begun != PhaseChain::Start::Done) {
+        if (begun == PhaseChain::Start::Fresh && rigidParticles) {
+            RigidForm form;
+            for (double t : values["relax.rigidForm"]) form.clumpTemplate.push_back(static_cast<int>(t));
+            state = clumpsBackToClusters(state, form);
+        }
+        core::Simulation sim;
+        sim.loadState(state);
+        if (begun == PhaseChain::Start::Fresh) {
+            sim.setAutomaticTimeStep(safety);
+            values["bonds.breaksBefore"] = {breaksOf(sim)};
+        }
+        chain.run(sim, ratio, maxTime, {}, {}, false);
+        values["bonds.broken"] = {breaksOf(sim) - valueOf(values, "bonds.breaksBefore", source)};
+        state = sim.saveState();
+        chain.end(state);
+    }
+    RelaxOutcome out;
+    out.phases.assign(chain.reports().begin() + static_cast<std::ptrdiff_t>(first), chain.reports().end());
+    out.bondsBroken = static_cast<std::size_t>(valueOf(values, "relax.broken", source) + valueOf(values, "bonds.broken", source));
     out.converged = true;
     for (const PhaseReport& p : out.phases) {
         out.converged = out.converged && p.converged;
         out.simulatedTime += p.simulatedTime;
     }
     out.finalRatio = out.phases.back().finalRatio;
-    out.state = sim.saveState();
+    out.state = state;
     return out;
 }
 

@@ -86,15 +86,20 @@ public:
     /// Simulated time at which the phase begun last started [s].
     double phaseStart() const { return phaseStart_; }
 
-    /// Run the phase begun on `sim` to its criterion (runPhase, with the chain's checkpoints).
+    /// Run the phase begun on `sim` to its criterion (runPhase, with the chain's checkpoints; only at its
+    /// end without checkpointsWithin).
     PhaseReport run(core::Simulation& sim, double ratioTarget, double maxTime, const std::function<void()>& everyCheck = {},
-                    const std::function<bool()>& ready = {}, bool waitForKineticDecay = true);
+                    const std::function<bool()>& ready = {}, bool waitForKineticDecay = true, bool checkpointsWithin = true);
+    /// How many phases have begun (done ones included).
+    std::size_t begun() const { return names_.size(); }
     /// The report of a phase begun that does not step (placement).
     void record(PhaseReport report);
     /// The phase begun has ended with `state`: the checkpoint at its end.
     void end(const core::State& state);
 
     std::map<std::string, std::vector<double>>& values() { return values_; }
+    /// Where the checkpoint resumed from was read, for errors.
+    const std::string& resumeSource() const { return checkpoints_.resumeSource; }
     const std::vector<PhaseReport>& reports() const { return reports_; }
 
 private:
@@ -111,6 +116,10 @@ private:
     double phaseStart_ = 0;
     int count_ = 0;
 };
+
+/// The one number under `key` of a chain's values; an InputError naming `source` (the checkpoint) when
+/// there is none.
+double valueOf(const std::map<std::string, std::vector<double>>& values, const std::string& key, const std::string& source);
 
 /// Highest sphere top.
 double topOfBed(const core::Simulation& sim);
@@ -154,5 +163,10 @@ struct RelaxOutcome {
 /// again (voidSleeper's passes) may rely on the ratio alone.
 RelaxOutcome relaxBed(const core::State& start, bool rigidParticles, double timeStepSafety, double ratio, double maxTime,
                       const PhaseControl& control, double stepFactor = 1.0, bool waitForKineticDecay = true);
+/// The same as phases "relax" and "bonds" of `chain`, checkpointed and resumable; `start` is asked for the
+/// bed only when the relaxation begins afresh. A density-scaled main phase is checkpointed at its end
+/// only: its state holds the scaled masses, not their scale.
+RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParticles, double timeStepSafety, double ratio,
+                      double maxTime, double stepFactor, bool waitForKineticDecay, PhaseChain& chain);
 
 } // namespace bdem::ballast

@@ -62,15 +62,14 @@ PhaseControl phaseControl(const RelaxSettings& r) {
     return control;
 }
 
-RelaxOutcome relax(const core::State& state, const RelaxSettings& r, bool waitForKineticDecay = true) {
+void requireRelaxSettings(const RelaxSettings& r) {
     requireSet(r.stepFactor, "RelaxSettings.stepFactor");
     requireSet(r.timeStepSafety, "RelaxSettings.timeStepSafety");
     requireSet(r.damping, "RelaxSettings.damping");
     requireSet(r.ratio, "RelaxSettings.ratio");
     requireSet(r.maxTime, "RelaxSettings.maxTime");
-    return relaxBed(state, r.rigid, r.timeStepSafety, r.ratio, r.maxTime, phaseControl(r), r.stepFactor,
-                    waitForKineticDecay);
 }
+
 
 [[noreturn]] void failToRelax(const RelaxOutcome& outcome, const RelaxSettings& r, const std::string& dictionary) {
     throw NumericalError("relax: the unbalanced-force ratio is " + formatNumber(outcome.finalRatio) + " after " +
@@ -115,9 +114,17 @@ bool sphereTouchesSolid(const geometry::Solid& solid, const Vec3& x, double r, d
 SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<ClusterTemplate>& templates,
                                     const geometry::BedSection& section, const MaterialSet& materials,
                                     const geometry::Solid& solidInOwnFrame, const std::vector<Vec3>& fasteners,
-                                    const SleeperPlacementSettings& settings, Random& rng) {
+                                    const SleeperPlacementSettings& settings, Random& rng,
+                                    const StageCheckpoints& checkpoints) {
     Log& log = Log::instance();
     SleeperPlacementResult result;
+    // Everything before the fill's first step (removal, the sleeper, the dropped particles) is made again
+    // on resume: it takes no step and draws the same numbers, so it comes out the same.
+    PhaseControl control = phaseControl(settings.relax);
+    control.checkpointEvery = settings.checkpointEvery;
+    PhaseChain chain(checkpoints, control);
+    auto& values = chain.values();
+    const std::string& source = checkpoints.resumeSource;
     if (templates.empty()) throw InputError("placeSleeper: the gradation stage holds no particles to fill the cribs with");
     if (!bed.clumpMass.empty())
         throw InputError("placeSleeper: the input stage already holds a rigid body (a sleeper?); give -from packBed");
@@ -349,57 +356,72 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
              " kg) into cribs and shoulders, " + formatNumber(settings.overfill) + " times what the region holds at the bed's solid fraction " +
              formatNumber(solidFraction));
 
-    const PhaseControl control = phaseControl(settings.relax);
     sim.setAutomaticTimeStep(settings.relax.timeStepSafety);
     const double fallTime = std::sqrt(2.0 * (highest - design) / (engine.gravity.norm() * (1.0 - settings.fillDamping)));
-    const double fillStart = sim.time();
     // the fill need not reach its ratio: it only has to be down and calm before it is trimmed
-    result.phases.push_back(runPhase(sim, "fill", settings.fillRatio, settings.fillMaxTime + fallTime, control, {},
-                                     [&] { return sim.time() - fillStart > fallTime; }));
-
-    // ---- trim the fill to the section: centroid inside, not on the sleeper ---------------------------------
-    state = sim.saveState();
-    keep.assign(state.radius.size(), true);
-    std::vector<int> keptTemplate;
-    for (std::size_t c = 0; c < state.clumpMass.size(); ++c) {
-        if (clumpTemplate[c] < 0) {
-            keptTemplate.push_back(-1);
-            continue;
-        }
-        const Vec3 p = state.settings.wrapped(state.clumpPosition[c]);
-        const bool onSleeper = std::abs(p.x()) <= hi.x() && std::abs(p.y() - yc) <= sleeperHalfWidth;
-        if (full.contains(geometry::Vec2(p.x(), p.z())) && !onSleeper) {
-            keptTemplate.push_back(clumpTemplate[c]);
-            ++result.clustersAdded;
-            result.massAdded += state.clumpMass[c] / settings.densityScale;
-        } else {
-            for (int k = state.clumpBegin[c]; k < state.clumpEnd[c]; ++k) keep[k] = false;
-        }
+    core::State filled;
+    const PhaseChain::Start fillStart = chain.begin("fill");
+    if (fillStart != PhaseChain::Start::Done) {
+        if (fillStart == PhaseChain::Start::Continue) sim.loadState(chain.state());
+        chain.run(sim, settings.fillRatio, settings.fillMaxTime + fallTime, {},
+                  [&] { return sim.time() - chain.phaseStart() > fallTime; });
+        filled = sim.saveState();
+        chain.end(filled);
     }
-    state = core::keepSpheres(state, keep);
-    state.prepared = false;
-    log.line("fill: kept " + std::to_string(result.clustersAdded) + " particles (" + formatNumber(result.massAdded) +
-             " kg) whose centroid lies in the section and not on the sleeper");
 
-    // ---- bonded clusters at the real density ------------------------------------------------------------------
-    // No unloading first: the weight-induced overlaps at the scaled density are of the order of
-    // densityScale * m g / kn (about 1e-6 m for a 30 g particle at 100 times), so their spring-back at the
-    // real weight is negligible.
-    state = clumpsToClusters(state, templates, keptTemplate, materials.ballast.density, materials.bond);
-    for (std::size_t k = 0; k < state.radius.size(); ++k) {
-        if (state.material[k] == fillMaterial) state.material[k] = ballastMaterial;
-        if (state.clump[k] < 0) state.dofs[k] = core::FreeDofs;
-    }
-    // the scaled copy of the ballast material, added last for the fill, is used by no sphere now
-    if (fillMaterial != static_cast<int>(state.materials.size()) - 1)
-        throw std::logic_error("placeSleeper: the fill's material is not the last one; it cannot be dropped");
-    state.materials.erase(state.materials.begin() + fillMaterial);
-    state.clumpDofs[sleeperClump] = settings.sleeperFree ? core::FreeDofs : core::FixAll;
-    state.settings.gravity = engine.gravity;
-    state.settings.localDamping = settings.relax.damping;
-    state.settings.trackEnergy = true;
-    const RelaxOutcome relaxed = relax(state, settings.relax);
-    result.phases.insert(result.phases.end(), relaxed.phases.begin(), relaxed.phases.end());
+    // ---- trim the fill to the section (centroid inside, not on the sleeper), then bonded clusters ----------
+    auto trimmedAndBonded = [&] {
+        core::State bonded = fillStart == PhaseChain::Start::Done ? chain.state() : filled;
+        std::vector<bool> keepFill(bonded.radius.size(), true);
+        std::vector<int> keptTemplate;
+        std::size_t added = 0;
+        double massAdded = 0;
+        for (std::size_t c = 0; c < bonded.clumpMass.size(); ++c) {
+            if (clumpTemplate[c] < 0) {
+                keptTemplate.push_back(-1);
+                continue;
+            }
+            const Vec3 p = bonded.settings.wrapped(bonded.clumpPosition[c]);
+            const bool onSleeper = std::abs(p.x()) <= hi.x() && std::abs(p.y() - yc) <= sleeperHalfWidth;
+            if (full.contains(geometry::Vec2(p.x(), p.z())) && !onSleeper) {
+                keptTemplate.push_back(clumpTemplate[c]);
+                ++added;
+                massAdded += bonded.clumpMass[c] / settings.densityScale;
+            } else {
+                for (int k = bonded.clumpBegin[c]; k < bonded.clumpEnd[c]; ++k) keepFill[k] = false;
+            }
+        }
+        values["fill.kept"] = {static_cast<double>(added)};
+        values["fill.keptMass"] = {massAdded};
+        bonded = core::keepSpheres(bonded, keepFill);
+        bonded.prepared = false;
+        log.line("fill: kept " + std::to_string(added) + " particles (" + formatNumber(massAdded) +
+                 " kg) whose centroid lies in the section and not on the sleeper");
+
+        // No unloading first: the weight-induced overlaps at the scaled density are of the order of
+        // densityScale * m g / kn (about 1e-6 m for a 30 g particle at 100 times), so their spring-back at
+        // the real weight is negligible.
+        bonded = clumpsToClusters(bonded, templates, keptTemplate, materials.ballast.density, materials.bond);
+        for (std::size_t k = 0; k < bonded.radius.size(); ++k) {
+            if (bonded.material[k] == fillMaterial) bonded.material[k] = ballastMaterial;
+            if (bonded.clump[k] < 0) bonded.dofs[k] = core::FreeDofs;
+        }
+        // the scaled copy of the ballast material, added last for the fill, is used by no sphere now
+        if (fillMaterial != static_cast<int>(bonded.materials.size()) - 1)
+            throw std::logic_error("placeSleeper: the fill's material is not the last one; it cannot be dropped");
+        bonded.materials.erase(bonded.materials.begin() + fillMaterial);
+        bonded.clumpDofs[sleeperClump] = settings.sleeperFree ? core::FreeDofs : core::FixAll;
+        bonded.settings.gravity = engine.gravity;
+        bonded.settings.localDamping = settings.relax.damping;
+        bonded.settings.trackEnergy = true;
+        return bonded;
+    };
+    requireRelaxSettings(settings.relax);
+    const RelaxSettings& r = settings.relax;
+    const RelaxOutcome relaxed = relaxBed(trimmedAndBonded, r.rigid, r.timeStepSafety, r.ratio, r.maxTime, r.stepFactor, true, chain);
+    result.clustersAdded = static_cast<std::size_t>(valueOf(values, "fill.kept", source));
+    result.massAdded = valueOf(values, "fill.keptMass", source);
+    result.phases = chain.reports();
     result.bondsBrokenWhileRelaxing = relaxed.bondsBroken;
     if (!relaxed.converged) failToRelax(relaxed, settings.relax, "system/placeSleeperDict");
     result.state = relaxed.state;
@@ -505,45 +527,93 @@ std::size_t clearVoids(core::State& state, const std::vector<VoidRegion>& region
 }
 } // namespace
 
+namespace {
+// What the passes have counted so far, in a chain's values, so that a resumed run goes on counting.
+void storeCounts(const VoidResult& r, std::map<std::string, std::vector<double>>& values) {
+    values["void.clustersRemoved"].assign(r.clustersRemoved.begin(), r.clustersRemoved.end());
+    values["void.massRemoved"] = r.massRemoved;
+    values["void.spheresRemoved"] = {static_cast<double>(r.spheresRemoved)};
+    values["void.passes"] = {static_cast<double>(r.passes)};
+    values["void.bondsBroken"] = {static_cast<double>(r.bondsBrokenWhileRelaxing)};
+}
+
+void loadCounts(VoidResult& r, std::map<std::string, std::vector<double>>& values, const std::string& source) {
+    const std::vector<double>& clusters = values["void.clustersRemoved"];
+    const std::vector<double>& mass = values["void.massRemoved"];
+    if (clusters.size() != r.clustersRemoved.size() || mass.size() != r.massRemoved.size())
+        throw InputError(source + ": the checkpoint counts removals for " + std::to_string(clusters.size()) +
+                         " voids, this run has " + std::to_string(r.clustersRemoved.size()) + "; start again with -overwrite");
+    for (std::size_t k = 0; k < clusters.size(); ++k) r.clustersRemoved[k] = static_cast<std::size_t>(clusters[k]);
+    r.massRemoved = mass;
+    r.spheresRemoved = static_cast<std::size_t>(valueOf(values, "void.spheresRemoved", source));
+    r.passes = static_cast<int>(valueOf(values, "void.passes", source));
+    r.bondsBrokenWhileRelaxing = static_cast<std::size_t>(valueOf(values, "void.bondsBroken", source));
+}
+} // namespace
+
 VoidResult voidSleeper(const core::State& placed, const SleeperRecord& sleeper, const std::vector<VoidRegion>& regions,
-                       const VoidSettings& settings) {
+                       const VoidSettings& settings, const StageCheckpoints& checkpoints) {
     VoidResult result;
     result.clustersRemoved.assign(regions.size(), 0);
     result.massRemoved.assign(regions.size(), 0.0);
-    core::State state = placed;
     if (regions.empty()) {
         result.state = placed;
         return result;
     }
-    state.clumpDofs[sleeper.clump] = settings.sleeperHeld ? core::FixAll : core::FreeDofs;
-    if (settings.sleeperHeld) { // held at rest, not at its last speed
-        state.clumpVelocity[sleeper.clump].setZero();
-        state.clumpSpin[sleeper.clump].setZero();
-        state.clumpAngularMomentum[sleeper.clump].setZero();
+    requireRelaxSettings(settings.relax);
+    PhaseControl control = phaseControl(settings.relax);
+    control.checkpointEvery = settings.checkpointEvery;
+    PhaseChain chain(checkpoints, control);
+    auto& values = chain.values();
+    const std::string& source = checkpoints.resumeSource;
+    core::State state;
+    std::size_t removed = 0;
+    if (chain.resuming()) {
+        // the passes that had ended (their voids cleared again after them) are skipped whole
+        loadCounts(result, values, source);
+        removed = static_cast<std::size_t>(valueOf(values, "void.pending", source));
+        for (int pass = 1; pass <= result.passes; ++pass)
+            for (const char* phase : {"relax", "bonds"})
+                if (chain.begin(phase) != PhaseChain::Start::Done)
+                    throw InputError(source + ": the checkpoint's record says " + std::to_string(result.passes) +
+                                     " passes ended but not their phases; start again with -overwrite");
+        state = chain.state();
+    } else {
+        state = placed;
+        state.clumpDofs[sleeper.clump] = settings.sleeperHeld ? core::FixAll : core::FreeDofs;
+        if (settings.sleeperHeld) { // held at rest, not at its last speed
+            state.clumpVelocity[sleeper.clump].setZero();
+            state.clumpSpin[sleeper.clump].setZero();
+            state.clumpAngularMomentum[sleeper.clump].setZero();
+        }
+        state.settings.localDamping = settings.relax.damping;
+        state.settings.threads = settings.relax.threads;
+        // Particles next to a void can roll into it while the bed relaxes (at an end, the shoulder's toe):
+        // they are taken out too, and the bed relaxes again, until the voids stay clear.
+        removed = clearVoids(state, regions, settings.rule, result);
     }
-    state.settings.localDamping = settings.relax.damping;
-    state.settings.threads = settings.relax.threads;
-    // Particles next to a void can roll into it while the bed relaxes (at an end, the shoulder's toe):
-    // they are taken out too, and the bed relaxes again, until the voids stay clear.
-    std::size_t removed = clearVoids(state, regions, settings.rule, result);
-    for (int pass = 1; removed > 0; ++pass) {
+    const RelaxSettings& r = settings.relax;
+    for (int pass = result.passes + 1; removed > 0; ++pass) {
         if (pass > settings.maxPasses)
             throw NumericalError("voidSleeper: after " + std::to_string(settings.maxPasses) + " relaxations " +
                                  std::to_string(removed) +
                                  " particles still roll into the voids; raise void.passes in system/voidSleeperDict "
                                  "or make the voids shallower (void.depth)");
+        storeCounts(result, values);
+        values["void.pending"] = {static_cast<double>(removed)};
         Log::instance().line("pass " + std::to_string(pass) + ": removed " + std::to_string(removed) +
                              " particles from the voids; relaxing");
         // after the first pass only a few particles went: the ratio decides, and the next check of the
         // voids catches any that were still rolling
-        const RelaxOutcome relaxed = relax(state, settings.relax, pass == 1);
-        result.phases.insert(result.phases.end(), relaxed.phases.begin(), relaxed.phases.end());
+        const RelaxOutcome relaxed =
+            relaxBed([&state] { return state; }, r.rigid, r.timeStepSafety, r.ratio, r.maxTime, r.stepFactor, pass == 1, chain);
         result.bondsBrokenWhileRelaxing += relaxed.bondsBroken;
         if (!relaxed.converged) failToRelax(relaxed, settings.relax, "system/voidSleeperDict");
         state = relaxed.state;
         removed = clearVoids(state, regions, settings.rule, result);
         ++result.passes;
     }
+    result.phases = chain.reports();
     result.state = state;
     // the sleeper is held during the cyclic test only if the test says so: hand it on free
     result.state.clumpDofs[sleeper.clump] = core::FreeDofs;

@@ -58,6 +58,8 @@ struct SleeperPlacementSettings {
 
     bool sleeperFree = true; ///< in the final relaxation
     RelaxSettings relax;     ///< also the step, checks and threads of the filling
+    /// checks between checkpoints within the fill and a bonded relaxation (one at every phase end too); 0: only those
+    int checkpointEvery = 100;
 };
 
 struct SleeperPlacementResult {
@@ -75,11 +77,14 @@ struct SleeperPlacementResult {
 
 /// `solid` and `fasteners` are in the sleeper's own frame (base at z = 0, centred); it is placed with
 /// its base at the section's thickness, centred on the slice. Throws InputError when it does not fit
-/// the bed, NumericalError when the relaxation does not converge.
+/// the bed, NumericalError when the relaxation does not converge. With checkpoints.sink, checkpoints
+/// in and after the fill and the relaxation; from one, the placement goes on (everything before the
+/// fill's first step is made again, and draws the same numbers) and ends bit-identical.
 SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<ClusterTemplate>& templates,
                                     const geometry::BedSection& section, const MaterialSet& materials,
                                     const geometry::Solid& solid, const std::vector<Vec3>& fasteners,
-                                    const SleeperPlacementSettings& settings, Random& rng);
+                                    const SleeperPlacementSettings& settings, Random& rng,
+                                    const StageCheckpoints& checkpoints = {});
 
 /// A void region under the sleeper.
 struct VoidRegion {
@@ -106,6 +111,8 @@ struct VoidSettings {
     bool sleeperHeld = true;
     int maxPasses = 4; ///< relaxations that may end with particles back in a void
     RelaxSettings relax;
+    /// checks between checkpoints within a bonded relaxation (one at every phase end too); 0: only those
+    int checkpointEvery = 100;
 };
 
 struct VoidResult {
@@ -122,6 +129,7 @@ struct VoidResult {
 bool sphereTouchesSolid(const geometry::Solid& solid, const Vec3& x, double r, double tolerance = 0.0);
 
 VoidResult voidSleeper(const core::State& placed, const SleeperRecord& sleeper, const std::vector<VoidRegion>& regions,
-                       const VoidSettings& settings);
+                       const VoidSettings& settings,
+                       const StageCheckpoints& checkpoints = {});
 
 } // namespace bdem::ballast

@@ -1,8 +1,8 @@
 #pragma once
-// Checkpoints of the stages that run as a chain of phases to the ratio criterion (packBed today): where
-// they go and the checkpoint a run resumes from. A checkpoint is a State and a record of numbers (the
-// phases done, where the one in progress stood, the stage's own values); the library makes and reads
-// them, the tool stores them (applications/common/CheckpointFolder).
+// Checkpoints of the stages that run as a chain of phases to the ratio criterion (packBed, placeSleeper,
+// voidSleeper): where they go and the checkpoint a run resumes from. A checkpoint is a State and a record
+// of numbers (the phases done, where the one in progress stood, the stage's own values); the library
+// makes and reads them, the tool stores them (applications/common/CheckpointFolder).
 
 #include "bdem/core/State.h"
 
