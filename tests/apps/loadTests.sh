@@ -51,30 +51,19 @@ expect 2 "stopped at step" -- "${cyclic[@]}" -set load.amplitude=1e7
 [ -d stages/runCyclic ] && fail "an unstable run left a stages/runCyclic"
 
 # the uninterrupted reference
-started=$(date +%s.%N)
 "${cyclic[@]}" > log.reference 2>&1 || fail "the reference runCyclic failed: $(tail -5 log.reference)"
-referenceSeconds=$(awk -v a="$started" -v b="$(date +%s.%N)" 'BEGIN { print b - a }')
 mkdir -p reference
 cp stages/runCyclic/*.vtp postProcessing/runCyclic/samples.csv postProcessing/runCyclic/cycles.csv \
    postProcessing/runCyclic/monitors.csv reference/
 cp -r stages/runCyclic/snapshots reference/snapshots
 rm -rf stages/runCyclic postProcessing/runCyclic
 
-# killed at a random moment between a fifth and four fifths of the reference's wall time (so before it
-# ends on a fast machine too), resumed until it finishes
-# killAfter SECONDS LOG COMMAND...: run COMMAND with its output in LOG and SIGKILL it after SECONDS
-killAfter() {
-  local seconds="$1" log="$2" pid
-  shift 2
-  "$@" > "$log" 2>&1 &
-  pid=$!
-  sleep "$seconds"
-  kill -9 "$pid" 2>/dev/null
-  wait "$pid" 2>/dev/null
-  echo "killed after $seconds s: $(grep -c '^checkpoint after' "$log") checkpoint(s) written"
-}
-seconds=${BDEM_KILL_AFTER:-$(awk -v s=$RANDOM -v t="$referenceSeconds" 'BEGIN { srand(s); printf "%.1f", t * (0.2 + 0.6 * rand()) }')}
-killAfter "$seconds" log.killed "${cyclic[@]}"
+# killed at a random moment in the first half of its checkpoints (before the first one too), resumed until
+# it finishes
+. "$here/../support/killAtCheckpoint.sh"
+checkpoints=$(grep -c '^checkpoint after' log.reference)
+killAtCheckpoint log.killed '^checkpoint after' 0 $((checkpoints / 2)) "${cyclic[@]}"
+[ "$killedStatus" = 137 ] || fail "runCyclic was not killed inside the run (exit $killedStatus)"
 # what a kill during a checkpoint or snapshot write leaves behind
 if [ -d stages/.runCyclic.work ]; then
   mkdir -p stages/.runCyclic.work/checkpoint_000002.tmp stages/.runCyclic.work/snapshots/cycle_000003.tmp
@@ -143,14 +132,14 @@ fi
 rigidPush=()
 for a in "${push[@]}"; do [ "$a" = -overwrite ] || rigidPush+=("$a"); done
 rigidPush+=(-set push.rate=0.05 -set push.particles=rigid -set output.checkpointEvery=4)
-started=$(date +%s.%N)
 "${rigidPush[@]}" -overwrite > log.pushRigid 2>&1 || fail "the rigid push failed: $(tail -5 log.pushRigid)"
-pushSeconds=$(awk -v a="$started" -v b="$(date +%s.%N)" 'BEGIN { print b - a }')
 mkdir -p referencePush
 cp stages/pushLateral/*.vtp postProcessing/pushLateral/resistance.csv referencePush/
 rm -rf stages/pushLateral postProcessing/pushLateral
-seconds=$(awk -v s=$RANDOM -v t="$pushSeconds" 'BEGIN { srand(s); printf "%.1f", t * (0.3 + 0.5 * rand()) }')
-killAfter "$seconds" log.pushKilled "${rigidPush[@]}"
+checkpoints=$(grep -c '^checkpoint after' log.pushRigid)
+[ "$checkpoints" -ge 4 ] || fail "the rigid push wrote $checkpoints checkpoints, fewer than the 4 the kill needs"
+killAtCheckpoint log.pushKilled '^checkpoint after' 0 $((checkpoints / 2)) "${rigidPush[@]}"
+[ "$killedStatus" = 137 ] || fail "pushLateral was not killed inside the run (exit $killedStatus)"
 if [ -s stages/.pushLateral.work/latest ]; then
   kept=$(cat stages/.pushLateral.work/latest)
   expect 3 "checkpoint.*is kept.*-resume" -- "${rigidPush[@]}"

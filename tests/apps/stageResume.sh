@@ -5,7 +5,7 @@
 #   - checkpoints change nothing: its stage is bit-identical to one made with checkpoints only at the
 #     phase ends;
 #   - killed (SIGKILL) as it renames its fourth checkpoint (inside the rain, the fill or the first
-#     relaxation), and (packBed, placeSleeper) at a random moment, it refuses to start again without
+#     relaxation), and (packBed, placeSleeper) at a random moment in the first half of its checkpoints, it refuses to start again without
 #     -resume (exit 3, the checkpoint kept) or with another setting (exit 1, naming the key); with
 #     -resume it goes on from where it stood and ends bit-identical to the run that never stopped,
 #     leaving no work folder.
@@ -20,6 +20,7 @@ mkdir -p "$work/pristine/stages"
 cp -r "$source/constant" "$source/system" "$work/pristine/"
 cp -r "$source/stages/generateGradation" "$source/stages/packBed" "$source/stages/placeSleeper" "$work/pristine/stages/"
 . "$here/../support/expect.sh"
+. "$here/../support/killAtCheckpoint.sh"
 
 common=(-case . -threads "${BDEM_TEST_THREADS:-2}" -set run.preset=test)
 # packBed: a rain of about 0.45 s simulated (the column's fall time; its ratio is never reached before),
@@ -95,18 +96,12 @@ for tool in "${tools[@]}"; do
   fi
 
   [ "$tool" = voidSleeper ] && continue # its runs are long: the kill at a checkpoint is enough
-  # a kill at a random moment between a fifth and four fifths of the reference's wall time
-  seconds=$(awk -v s="$(sed -n "s/^$tool finished in .*(\([0-9.]*\) s).*/\1/p" "$work/log.reference")" \
-                -v r="$RANDOM" 'BEGIN { printf "%.2f", s * (0.2 + 0.6 * r / 32767) }')
+  # a kill at a random moment in the first half of the checkpoints
   fresh
-  "${run[@]}" > "$work/log.killed2" 2>&1 &
-  pid=$!
-  sleep "$seconds"
-  kill -9 "$pid" 2>/dev/null
-  wait "$pid" 2>/dev/null
-  echo "$tool: killed after $seconds s, $(grep -c '^checkpoint [0-9]*:' "$work/log.killed2") checkpoints written"
-  if [ -f "stages/.$tool.work/latest" ]; then resumeAndCompare "$tool" "killed after $seconds s"
-  else fail "$tool: no checkpoint after $seconds s"; fi
+  killAtCheckpoint "$work/log.killed2" '^checkpoint [0-9]*:' 1 $((written / 2)) "${run[@]}"
+  [ "$killedStatus" = 137 ] || fail "$tool: not killed inside the run (exit $killedStatus)"
+  if [ -f "stages/.$tool.work/latest" ]; then resumeAndCompare "$tool" "killed at a random moment"
+  else fail "$tool: no checkpoint left by the kill at a random moment"; fi
 done
 
 [ "$failures" = 0 ] && echo "stageResume: checkpoints change nothing, and every kill resumed to the same stage"
