@@ -10,6 +10,10 @@
 #include "bdem/tool/Tool.h"
 
 #include <algorithm>
+#include <optional>
+#include <map>
+#include <limits>
+#include <array>
 #include <cstdio>
 #include <sstream>
 
@@ -36,7 +40,41 @@ const config::Schema& analyseBreakageDict() {
 struct CaseBreakage {
     std::string name;
     ballast::BreakageCounts counts;
+    std::optional<ballast::ZoneEdge> zoneEdge; ///< with a breakage zone
+    double particleSize = 0;                   ///< the band of zoneEdge [m]
 };
+
+/// The mean size of the ballast particles (each cluster's largest extent through its mass centre), and
+/// the box of their sphere centres (the bed's extent).
+struct BallastExtent {
+    double meanSize = 0;
+    core::Vec3 lower = core::Vec3::Constant(std::numeric_limits<double>::infinity());
+    core::Vec3 upper = -core::Vec3::Constant(std::numeric_limits<double>::infinity());
+};
+
+BallastExtent ballastExtent(const core::State& state, int sleeperClump) {
+    BallastExtent e;
+    std::map<int, std::pair<core::Vec3, double>> centres;
+    for (std::size_t k = 0; k < state.radius.size(); ++k) {
+        if (state.group[k] < 0 || state.clump[k] == sleeperClump) continue;
+        const core::Vec3 x = state.settings.wrapped(state.position[k]);
+        e.lower = e.lower.cwiseMin(x);
+        e.upper = e.upper.cwiseMax(x);
+        auto& [sum, mass] = centres[state.group[k]];
+        if (mass == 0) sum.setZero();
+        sum += state.mass[k] * state.position[k];
+        mass += state.mass[k];
+    }
+    std::map<int, double> reach;
+    for (std::size_t k = 0; k < state.radius.size(); ++k) {
+        const auto c = centres.find(state.group[k]);
+        if (c == centres.end() || state.clump[k] == sleeperClump) continue;
+        const double r = (state.position[k] - c->second.first / c->second.second).norm() + state.radius[k];
+        reach[state.group[k]] = std::max(reach[state.group[k]], r);
+    }
+    for (const auto& [group, r] : reach) e.meanSize += 2.0 * r / double(reach.size());
+    return e;
+}
 
 CaseBreakage analyseCase(const fs::path& caseRoot, const std::string& name, const config::Dictionary& d) {
     const caseio::CaseDirectory dir(caseRoot);
@@ -64,8 +102,27 @@ CaseBreakage analyseCase(const fs::path& caseRoot, const std::string& name, cons
     layout.depth = d.real("zones.depth");
     if (const auto voids = extras.numbers.find("voidBounds"); voids != extras.numbers.end())
         for (std::size_t k = 0; k + 5 < voids->second.size(); k += 6) layout.voids.emplace_back(voids->second[k], voids->second[k + 3]);
-    return {name, ballast::countBreaks(state.breaks, record.startTime, settings->second[0],
-                                       static_cast<int>(settings->second[1]), layout)};
+    CaseBreakage result{name, ballast::countBreaks(state.breaks, record.startTime, settings->second[0],
+                                                   static_cast<int>(settings->second[1]), layout), std::nullopt, 0.0};
+    if (const auto zone = extras.numbers.find("breakageZone"); zone != extras.numbers.end() && zone->second.size() == 6) {
+        const core::Vec3 lower(zone->second[0], zone->second[1], zone->second[2]);
+        const core::Vec3 upper(zone->second[3], zone->second[4], zone->second[5]);
+        const BallastExtent bed = ballastExtent(state, sleeper.clump);
+        // a face bounds breakage where there is bed beyond it; the top (the sleeper's top) never does
+        std::array<bool, 6> inBed{};
+        for (int a = 0; a < 3; ++a) {
+            inBed[static_cast<std::size_t>(2 * a)] = lower[a] > bed.lower[a];
+            inBed[static_cast<std::size_t>(2 * a + 1)] = a < 2 && upper[a] < bed.upper[a];
+        }
+        if (state.settings.periodic()) {
+            const int a = state.settings.periodicAxis;
+            const bool shorter = upper[a] - lower[a] < state.settings.periodicLength;
+            inBed[static_cast<std::size_t>(2 * a)] = inBed[static_cast<std::size_t>(2 * a + 1)] = shorter;
+        }
+        result.particleSize = bed.meanSize;
+        result.zoneEdge = ballast::zoneEdge(result.counts.points, lower, upper, bed.meanSize, inBed);
+    }
+    return result;
 }
 
 void writePointLayer(const fs::path& file, const ballast::BreakageCounts& counts) {
@@ -186,7 +243,25 @@ void analyse(tool::Context& ctx) {
     writeTables(stage.reports(), cases);
     writePlots(stage.reports(), cases);
     logTable(cases);
+    const CaseBreakage& own = cases.front();
     auto& info = ctx.stageInfo();
+    if (own.zoneEdge) {
+        const ballast::ZoneEdge& e = *own.zoneEdge;
+        char line[400];
+        std::snprintf(line, sizeof line,
+                      "breakage zone: %d breaks inside it, %d of them within one particle size (%.3g m) of its boundary in "
+                      "the bed; breaks per volume there %.3g times the zone's core",
+                      e.inside, e.nearBoundary, own.particleSize, e.densityRatio());
+        Log::instance().line(line);
+        if (e.suggestsTooSmall())
+            Log::instance().line("Warning: the breaks do not thin out toward the breakage zone's boundary, so breakage "
+                                 "probably goes on outside it: the zone is too small for this case. Enlarge "
+                                 "breakage.zoneMargin or breakage.zoneDepth in system/runCyclicDict, or use breakage.zone = everywhere");
+        info.set("zoneBreaks", std::to_string(e.inside));
+        info.set("zoneBreaksNearBoundary", std::to_string(e.nearBoundary));
+        info.set("zoneBoundaryDensityRatio", formatNumber(e.densityRatio()));
+        info.set("zoneTooSmall", e.suggestsTooSmall() ? "yes" : "no");
+    }
     info.set("brokenInTension", std::to_string(cases.front().counts.tension));
     info.set("brokenInShear", std::to_string(cases.front().counts.shear));
     info.set("casesCompared", std::to_string(cases.size()));

@@ -54,7 +54,7 @@ void CheckpointFolder::checkpointNumbers(const char* unit, int count, const core
                                          const std::map<std::string, std::vector<double>>& numbers) {
     char buffer[40];
     std::snprintf(buffer, sizeof buffer, "checkpoint_%06d", count);
-    const std::string name = buffer;
+    const std::string name = prefix_ + buffer;
     caseio::StateExtras extras = extras_;
     for (const auto& [key, values] : numbers) extras.numbers[key] = values;
     const std::string previous = latest();

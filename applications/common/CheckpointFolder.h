@@ -48,6 +48,11 @@ public:
     static void writeFolder(const std::filesystem::path& target, const core::State& state,
                             const caseio::StateExtras& extras);
 
+    /// Checkpoints from now on are named PREFIXcheckpoint_NNNNNN: a run of two legs (runCyclic's creep
+    /// baseline, then the loaded run) counts each leg's cycles from 1 without two checkpoints sharing a
+    /// name, so the latest is never overwritten in place.
+    void setNamePrefix(std::string prefix) { prefix_ = std::move(prefix); }
+
     const std::filesystem::path& folder() const { return folder_; }
     /// The name of the checkpoint to resume from, or empty when there is none.
     std::string latest() const;
@@ -59,6 +64,7 @@ private:
 
     std::filesystem::path folder_;
     caseio::StateExtras extras_;
+    std::string prefix_;
 };
 
 /// The checkpoints of a tool whose stage runs as a chain of phases (packBed, placeSleeper), in its work

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 
 namespace bdem::apps {
 
@@ -34,23 +35,53 @@ caseio::PlotSeries series(const std::string& title, const std::vector<std::vecto
 
 } // namespace
 
-void writeCyclicReports(const fs::path& folder, const ballast::CyclicRecord& record, const ballast::CyclicSettings& settings,
+void writeCyclicReports(const fs::path& folder, const ballast::CyclicRecord& record,
+                        const std::vector<std::vector<double>>& creepCycles, const ballast::CyclicSettings& settings,
                         const core::State& final, double wallPerCycle) {
     table(ballast::cyclicSampleColumns(), record.samples).write(folder / "samples.csv");
-    table(ballast::cyclicCycleColumns(), record.cycles).write(folder / "cycles.csv");
+    const bool creep = creepCycles.size() == record.cycles.size() && !creepCycles.empty();
+    if (!creep) {
+        table(ballast::cyclicCycleColumns(), record.cycles).write(folder / "cycles.csv");
+    } else {
+        std::vector<ballast::NamedColumn> columns = ballast::cyclicCycleColumns();
+        columns.push_back({"creep settlement", "m"});
+        columns.push_back({"net settlement", "m"});
+        columns.push_back({"creep broken total", "-"});
+        std::vector<std::vector<double>> rows = record.cycles;
+        for (std::size_t c = 0; c < rows.size(); ++c) {
+            rows[c].push_back(creepCycles[c][2]);
+            rows[c].push_back(record.cycles[c][2] - creepCycles[c][2]);
+            rows[c].push_back(creepCycles[c][8]);
+        }
+        table(columns, rows).write(folder / "cycles.csv");
+    }
     if (!record.monitors.empty()) table(ballast::cyclicMonitorColumns(), record.monitors).write(folder / "monitors.csv");
 
     const auto& last = record.cycles.back();
+    // without a baseline the creep columns are NaN: "not measured", never a zero creep
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double creepSettlement = creep ? creepCycles.back()[2] : nan;
     caseio::CsvTable summary({{"cycles", "-"}, {"settlement", "m"}, {"broken in tension", "-"}, {"broken in shear", "-"},
-                              {"broken total", "-"}, {"spheres", "-"}, {"wall time per cycle", "s"}});
+                              {"broken total", "-"}, {"spheres", "-"}, {"wall time per cycle", "s"},
+                              {"creep settlement", "m"}, {"net settlement", "m"}, {"creep broken total", "-"}});
     summary.addRow({static_cast<double>(settings.cycles), last[2], last[6], last[7], last[8],
-                    static_cast<double>(final.radius.size()), wallPerCycle});
+                    static_cast<double>(final.radius.size()), wallPerCycle, creepSettlement, last[2] - creepSettlement,
+                    creep ? creepCycles.back()[8] : nan});
     summary.write(folder / "summary.csv");
 
     // the reference study's figures 8, 9 and 11, and the load with the sleeper's response
-    caseio::plotPng(folder / "settlement.png",
-                    {"Sleeper settlement at the unloaded point of each cycle", "cycle", "settlement [mm]", false,
-                     {series("settlement", record.cycles, 0, 2, 1, 1e3, "linespoints")}});
+    caseio::PlotSpec settlement{"Sleeper settlement at the unloaded point of each cycle", "cycle", "settlement [mm]", false,
+                                {series("settlement", record.cycles, 0, 2, 1, 1e3, "linespoints")}};
+    if (creep) {
+        settlement.series.push_back(series("creep (no load)", creepCycles, 0, 2, 1, 1e3, "linespoints"));
+        caseio::PlotSeries net("net of creep", "linespoints");
+        for (std::size_t c = 0; c < record.cycles.size(); ++c) {
+            net.x.push_back(record.cycles[c][0]);
+            net.y.push_back(1e3 * (record.cycles[c][2] - creepCycles[c][2]));
+        }
+        settlement.series.push_back(net);
+    }
+    caseio::plotPng(folder / "settlement.png", settlement);
     caseio::plotPng(folder / "contactForce.png",
                     {"Mean ballast-ballast contact force", "cycle", "mean contact force [N]", false,
                      {series("mean", record.samples, 1, 9)}});
@@ -73,11 +104,16 @@ void writeCyclicReports(const fs::path& folder, const ballast::CyclicRecord& rec
         }
         caseio::plotPng(folder / "monitors.png", spec);
     }
-    char line[240];
+    char line[320];
     std::snprintf(line, sizeof line,
                   "\nafter %d cycles: settlement %.4g mm, broken bonds %g in tension and %g in shear; %.3g s wall time per cycle",
                   settings.cycles, 1e3 * last[2], last[6], last[7], wallPerCycle);
     Log::instance().line(line);
+    if (creep) {
+        std::snprintf(line, sizeof line, "net of the creep baseline: settlement %.4g mm (creep %.4g mm, %g bonds broken without load)",
+                      1e3 * (last[2] - creepSettlement), 1e3 * creepSettlement, creepCycles.back()[8]);
+        Log::instance().line(line);
+    }
 }
 
 void linkSnapshots(const fs::path& snapshots, const fs::path& stage, const ballast::CyclicRecord& record) {

@@ -4,6 +4,7 @@
 #include "CaseDictionaries.h"
 #include "CheckpointFolder.h"
 #include "CyclicReports.h"
+#include "StageReports.h"
 
 #include "bdem/ballast/LoadTests.h"
 #include "bdem/base/Error.h"
@@ -38,6 +39,18 @@ const config::Schema& runCyclicDict() {
                     "downward negative), held at its last value")
             .real("run.damping", 0.157, halfOpen(0, 1), "local damping (0.157: about 5 % of critical) [-]")
             .real("run.timeStepSafety", defaults.timeStepSafety, openRange(0, 1), "time step as a fraction of the critical one [-]")
+            .choice("creep.baseline", "zeroLoad", {"zeroLoad", "none"},
+                    "zeroLoad: first the same run without the fastener load (the sleeper's own weight only), so "
+                    "the settlement is also reported net of the bed's creep; none: the loaded run alone (half the cost)")
+            .choice("breakage.zone", "everywhere", {"everywhere", "nearSleeper", "box"},
+                    "everywhere: every particle can break; nearSleeper: only the particles whose mass centre lies in "
+                    "a box around the sleeper (breakage.zoneMargin beyond its ends and sides, breakage.zoneDepth below "
+                    "its base, up to its top) stay bonded; box: the same in breakage.zoneBox. The others run as rigid "
+                    "clumps of the same spheres and mass (no bond forces, no breaks) and are clusters again in the "
+                    "written state")
+            .text("breakage.zoneBox", "", "for breakage.zone = box: 'xmin ymin zmin xmax ymax zmax' of the zone [m]")
+            .real("breakage.zoneMargin", 0.1, closed(0, 100), "how far the breakage zone reaches beyond the sleeper's ends and sides [m]")
+            .real("breakage.zoneDepth", 0.15, openRange(0, 100), "how far the breakage zone reaches below the sleeper's base [m]")
             .integer("output.samplesPerCycle", defaults.samplesPerCycle, closed(4, 1e5), "time-series rows per cycle [-]")
             .integer("output.snapshotEvery", defaults.snapshotEvery, closed(0, 1e6), "cycles between snapshots; 0: first and last only [-]")
             .integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e6), "cycles between checkpoints; 0: none [-]")
@@ -97,10 +110,36 @@ ballast::CyclicSettings readSettings(tool::Context& ctx, const geometry::BedSect
     return s;
 }
 
+// A checkpoint of the creep baseline holds this key; those of the loaded run hold the finished
+// baseline's per-cycle table under the other, as the stage does.
+constexpr const char* kCreepInProgress = "cyclicCreepLeg";
+constexpr const char* kCreepCycles = "cyclicCreepCycles";
+
+std::vector<double> flatten(const std::vector<std::vector<double>>& rows) {
+    std::vector<double> values;
+    for (const auto& r : rows) values.insert(values.end(), r.begin(), r.end());
+    return values;
+}
+
+std::vector<std::vector<double>> creepCyclesFrom(const std::map<std::string, std::vector<double>>& numbers,
+                                                 const std::string& where) {
+    const auto found = numbers.find(kCreepCycles);
+    if (found == numbers.end()) return {};
+    const std::size_t width = ballast::cyclicCycleColumns().size();
+    if (found->second.size() % width != 0)
+        throw InputError(where + ": the table '" + kCreepCycles + "' does not hold whole rows; it is damaged");
+    std::vector<std::vector<double>> rows;
+    for (std::size_t k = 0; k < found->second.size(); k += width)
+        rows.emplace_back(found->second.begin() + static_cast<std::ptrdiff_t>(k),
+                          found->second.begin() + static_cast<std::ptrdiff_t>(k + width));
+    return rows;
+}
+
 /// The run's snapshots and checkpoints, in the work folder that is kept until the stage is written.
 class CyclicWork : public ballast::CyclicOutput {
 public:
-    explicit CyclicWork(apps::CheckpointFolder& folder) : folder_(folder) {}
+    CyclicWork(apps::CheckpointFolder& folder, const std::vector<std::vector<double>>& creepCycles)
+        : folder_(folder), creepCycles_(creepCycles) {}
 
     void snapshot(int cycle, const core::Simulation& sim) override {
         fs::create_directories(snapshots());
@@ -108,7 +147,10 @@ public:
     }
 
     void checkpoint(int cycle, const core::State& state, const ballast::CyclicRecord& record) override {
-        folder_.checkpoint("cycle", cycle, state, record);
+        std::map<std::string, std::vector<double>> numbers;
+        record.store(numbers);
+        if (!creepCycles_.empty()) numbers[kCreepCycles] = flatten(creepCycles_);
+        folder_.checkpoint("cycle", cycle, state, numbers);
     }
 
     static std::string snapshotName(int cycle) {
@@ -120,27 +162,148 @@ public:
 
 private:
     apps::CheckpointFolder& folder_;
+    const std::vector<std::vector<double>>& creepCycles_;
 };
+
+/// The creep baseline keeps no snapshots; its checkpoints are marked as its own.
+class CreepWork : public ballast::CyclicOutput {
+public:
+    explicit CreepWork(apps::CheckpointFolder& folder) : folder_(folder) {}
+    void snapshot(int, const core::Simulation&) override {}
+    void checkpoint(int cycle, const core::State& state, const ballast::CyclicRecord& record) override {
+        std::map<std::string, std::vector<double>> numbers;
+        record.store(numbers);
+        numbers[kCreepInProgress] = {1.0};
+        folder_.checkpoint("creep cycle", cycle, state, numbers);
+    }
+
+private:
+    apps::CheckpointFolder& folder_;
+};
+
+/// The same cycles with no fastener load, from the same state: how far the sleeper sinks under its own
+/// weight alone while the bed creeps. Subtracted from the loaded run's settlement it leaves what the load
+/// did (the two runs differ in the load only, so what they share, the creep, cancels to first order).
+std::vector<std::vector<double>> runCreepBaseline(const core::State& start, const ballast::SleeperRecord& sleeper,
+                                                  const ballast::CyclicSettings& loaded, ballast::CyclicRecord& record,
+                                                  apps::CheckpointFolder& folder) {
+    ballast::CyclicSettings settings = loaded;
+    settings.load = ballast::FastenerLoad::sine(0.0, loaded.frequency);
+    settings.monitors.clear();
+    settings.progressLabel = "creep baseline (no load), cycles";
+    folder.setNamePrefix("creep_");
+    CreepWork work(folder);
+    if (record.cyclesDone == 0) Log::instance().line("the creep baseline: the same cycles without the fastener load");
+    Stopwatch clock;
+    ballast::runCyclic(start, sleeper, settings, record, work);
+    const auto& last = record.cycles.back();
+    char line[240];
+    std::snprintf(line, sizeof line, "creep baseline after %d cycles: settlement %.4g mm, broken bonds %g in tension and %g in shear (%.3g s wall time)",
+                  settings.cycles, 1e3 * last[2], last[6], last[7], clock.seconds());
+    Log::instance().line(line);
+    folder.setNamePrefix("");
+    return record.cycles;
+}
+
+/// The breakage zone (nearSleeper): a box around the sleeper as it stands at the start, or none.
+std::optional<geometry::Solid> breakageZone(tool::Context& ctx, const core::State& input, const ballast::SleeperRecord& sleeper) {
+    const config::Dictionary& d = ctx.dictionary("system/runCyclicDict");
+    const std::string kind = d.text("breakage.zone");
+    if (kind == "everywhere") return std::nullopt;
+    if (kind == "box") {
+        std::istringstream in(d.text("breakage.zoneBox"));
+        core::Vec3 lower, upper;
+        std::string rest;
+        if (!(in >> lower.x() >> lower.y() >> lower.z() >> upper.x() >> upper.y() >> upper.z()) || (in >> rest) ||
+            !(lower.array() < upper.array()).all())
+            throw InputError("system/runCyclicDict", "breakage.zoneBox", "'" + d.text("breakage.zoneBox") + "'",
+                             "six numbers 'xmin ymin zmin xmax ymax zmax' [m] with each min below its max");
+        return geometry::boxSolid(lower, upper, "breakage zone");
+    }
+    const geometry::Solid body = sleeper.solid(input);
+    const double margin = d.real("breakage.zoneMargin"), depth = d.real("breakage.zoneDepth");
+    const core::Vec3 lower = body.lower() - core::Vec3(margin, margin, depth);
+    const core::Vec3 upper = body.upper() + core::Vec3(margin, margin, 0);
+    return geometry::boxSolid(lower, upper, "breakage zone");
+}
+
+/// Inside the zone, or (across a periodic axis) one of its images next door.
+std::function<bool(const core::Vec3&)> insideTheZone(const geometry::Solid& zone, const core::Settings& settings) {
+    return [&zone, settings](const core::Vec3& centre) {
+        if (zone.contains(centre)) return true;
+        if (!settings.periodic()) return false;
+        core::Vec3 shift = core::Vec3::Zero();
+        shift[settings.periodicAxis] = settings.periodicLength;
+        return zone.contains(centre + shift) || zone.contains(centre - shift);
+    };
+}
+
+/// Refuse a zone that holds no ballast particle's centre, naming the key that placed it.
+void requireParticlesIn(const geometry::Solid& zone, const core::State& input, int sleeperClump, const std::string& key) {
+    const auto inside = insideTheZone(zone, input.settings);
+    std::map<int, std::pair<core::Vec3, double>> centres;
+    for (std::size_t k = 0; k < input.radius.size(); ++k) {
+        if (input.group[k] < 0 || input.clump[k] == sleeperClump) continue;
+        auto& [sum, mass] = centres[input.group[k]];
+        if (mass == 0) sum.setZero();
+        sum += input.mass[k] * input.position[k];
+        mass += input.mass[k];
+    }
+    for (const auto& [group, c] : centres)
+        if (inside(input.settings.wrapped(c.first / c.second))) return;
+    const auto point = [](const core::Vec3& p) {
+        return "(" + formatNumber(p.x()) + ", " + formatNumber(p.y()) + ", " + formatNumber(p.z()) + ")";
+    };
+    throw InputError("system/runCyclicDict", key, "a zone from " + point(zone.lower()) + " to " + point(zone.upper()) + " m",
+                     "a zone that holds the mass centre of at least one ballast particle: it lies outside the bed");
+}
 
 void runCyclicLoad(tool::Context& ctx) {
     const geometry::BedSection section(apps::readBedSection(ctx.dictionary("constant/bedSection")), "constant/bedSection");
-    const ballast::CyclicSettings settings = readSettings(ctx, section);
+    ballast::CyclicSettings settings = readSettings(ctx, section);
+    const bool creepBaseline =
+        ctx.dictionary("system/runCyclicDict").choice<bool>("creep.baseline", {{"zeroLoad", true}, {"none", false}});
     caseio::StateExtras inputExtras;
     const core::State input = ctx.readInputState(&inputExtras);
     const ballast::SleeperRecord sleeper = ballast::loadSleeper(inputExtras.numbers, "stages/" + ctx.inputStage());
+    const std::optional<geometry::Solid> zone = breakageZone(ctx, input, sleeper);
+    if (zone) {
+        const bool box = ctx.dictionary("system/runCyclicDict").text("breakage.zone") == "box";
+        requireParticlesIn(*zone, input, sleeper.clump, box ? "breakage.zoneBox" : "breakage.zoneDepth");
+        settings.breakable = insideTheZone(*zone, input.settings);
+    }
     inputExtras.numbers.erase("cyclicStart"); // a run from an earlier runCyclic stage starts its own record
+    inputExtras.numbers.erase(kCreepCycles);
+    inputExtras.numbers.erase("breakageZone");
+    inputExtras.numbers.erase("cyclicRigidForm");
 
     caseio::StageWriter stage(ctx.caseDirectory(), "runCyclic", ctx.overwrite());
     apps::CheckpointFolder folder(ctx.caseDirectory().root() / "stages" / ".runCyclic.work", inputExtras);
-    CyclicWork work(folder);
-    ballast::CyclicRecord record;
-    core::State start = input;
+    ballast::CyclicRecord record, creepRecord;
+    std::vector<std::vector<double>> creepCycles;
+    core::State start = input, creepStart = input;
+    bool creepToRun = creepBaseline;
     caseio::StateExtras saved;
     if (std::optional<core::State> resumed = folder.resumeOrStart(ctx, saved)) {
-        start = std::move(*resumed);
-        record = ballast::CyclicRecord::load(saved.numbers, folder.folder().string());
-        Log::instance().line("  " + std::to_string(record.cyclesDone) + " cycles done");
+        const std::string where = folder.folder().string();
+        if (saved.numbers.count(kCreepInProgress)) {
+            creepStart = std::move(*resumed);
+            creepRecord = ballast::CyclicRecord::load(saved.numbers, where);
+            Log::instance().line("  " + std::to_string(creepRecord.cyclesDone) + " cycles of the creep baseline done");
+        } else {
+            start = std::move(*resumed);
+            record = ballast::CyclicRecord::load(saved.numbers, where);
+            creepCycles = creepCyclesFrom(saved.numbers, where);
+            creepToRun = false;
+            Log::instance().line("  " + std::to_string(record.cyclesDone) + " cycles done");
+        }
     }
+    if (creepToRun) {
+        creepCycles = runCreepBaseline(creepStart, sleeper, settings, creepRecord, folder);
+        // cycle 0 of the loaded run: from here a kill does not run the baseline again
+        CyclicWork(folder, creepCycles).checkpoint(0, input, record);
+    }
+    CyclicWork work(folder, creepCycles);
     Stopwatch clock;
     const int cyclesBefore = record.cyclesDone;
     const core::State final = ballast::runCyclic(start, sleeper, settings, record, work);
@@ -148,16 +311,25 @@ void runCyclicLoad(tool::Context& ctx) {
 
     caseio::StateExtras extras = inputExtras;
     record.store(extras.numbers);
+    if (!creepCycles.empty()) extras.numbers[kCreepCycles] = flatten(creepCycles);
+    if (zone)
+        extras.numbers["breakageZone"] = {zone->lower().x(), zone->lower().y(), zone->lower().z(),
+                                          zone->upper().x(), zone->upper().y(), zone->upper().z()};
     extras.numbers["cyclicSettings"] = {settings.frequency, static_cast<double>(settings.cycles)};
     caseio::writeState(stage.folder(), final, extras);
-    apps::writeCyclicReports(stage.reports(), record, settings, final, wallPerCycle);
+    apps::writeCyclicReports(stage.reports(), record, creepCycles, settings, final, wallPerCycle);
     apps::linkSnapshots(work.snapshots(), stage.folder(), record);
+    if (zone) apps::writeSolids(stage.folder() / "breakageZone.vtp", {&*zone});
     auto& info = ctx.stageInfo();
     const auto& lastCycle = record.cycles.back();
     info.set("cycles", std::to_string(settings.cycles));
     info.set("settlement", formatNumber(lastCycle[2]));
     info.set("brokenInTension", formatNumber(lastCycle[6]));
     info.set("brokenInShear", formatNumber(lastCycle[7]));
+    if (!creepCycles.empty()) {
+        info.set("creepSettlement", formatNumber(creepCycles.back()[2]));
+        info.set("netSettlement", formatNumber(lastCycle[2] - creepCycles.back()[2]));
+    }
     info.set("wallTimePerCycle", formatNumber(wallPerCycle));
     info.set("end", tool::timestamp());
     stage.commit(info);

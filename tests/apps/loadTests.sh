@@ -5,6 +5,10 @@
 #     a report point beyond the push) is refused with exit 1 naming the key or row; no stage changes;
 #   - a run killed with SIGKILL at a random moment and resumed (also over the half-written folders a kill
 #     during a checkpoint or snapshot write leaves) ends bit-identical to an uninterrupted run;
+#   - the creep baseline (the same cycles without the load) settles as a run with a table of zero load does,
+#     bit for bit, and the net settlement is the loaded one less it;
+#   - a breakage zone keeps the particles outside it rigid and writes them back as clusters; a zone with no
+#     particle is refused;
 #   - the applied load in samples.csv is the formula's; analyseBreakage counts what the engine's
 #     per-mode counters say (the quasi-static floor balance is tests/unit/ballast/LoadTestsTest.cpp);
 #   - the lateral resistance parts sum to the push force, and halving the rate moves it by less than 20 %;
@@ -47,22 +51,37 @@ expect 1 "report.displacement" -- "$bin/pushLateral" -case . "${test[@]}" -set r
 expect 1 "push.rate" -- "$bin/pushLateral" -case . "${test[@]}" -set push.rate=-1
 [ "$(cat stages/*/stageInfo | md5sum)" = "$before" ] || fail "a refused run changed a stage"
 # an unstable run (a load that drives the sleeper through the bed) stops with the engine's diagnostic
-expect 2 "stopped at step" -- "${cyclic[@]}" -set load.amplitude=1e7
+expect 2 "stopped at step" -- "${cyclic[@]}" -set load.amplitude=1e7 -set creep.baseline=none
 [ -d stages/runCyclic ] && fail "an unstable run left a stages/runCyclic"
 
 # the uninterrupted reference
 "${cyclic[@]}" > log.reference 2>&1 || fail "the reference runCyclic failed: $(tail -5 log.reference)"
 mkdir -p reference
-cp stages/runCyclic/*.vtp postProcessing/runCyclic/samples.csv postProcessing/runCyclic/cycles.csv \
-   postProcessing/runCyclic/monitors.csv reference/
+cp stages/runCyclic/*.vtp stages/runCyclic/stageInfo postProcessing/runCyclic/samples.csv postProcessing/runCyclic/cycles.csv \
+   postProcessing/runCyclic/monitors.csv postProcessing/runCyclic/summary.csv reference/
 cp -r stages/runCyclic/snapshots reference/snapshots
 rm -rf stages/runCyclic postProcessing/runCyclic
 
-# killed at a random moment in the first half of its checkpoints (before the first one too), resumed until
-# it finishes
+# the creep baseline (on by default) is the same run without the load: its settlement is, bit for bit,
+# that of a run whose load is a table of zeros (no load reached another way), and the net settlement in
+# the summary is the loaded settlement less it
+grep -q "^creep baseline after 3 cycles" log.reference || fail "the reference run has no creep baseline"
+creep=$(sed -n 's/^creepSettlement = //p' reference/stageInfo)
+printf 'time [s],force per fastener [N]\n0,0\n1,0\n' > constant/load.csv
+"${cyclic[@]}" -set load.spectrum=table -set creep.baseline=none > log.zeroTable 2>&1 || fail "the zero-table run failed: $(tail -5 log.zeroTable)"
+zero=$(sed -n 's/^settlement = //p' stages/runCyclic/stageInfo)
+echo "settlement without load: $creep m in the creep baseline, $zero m with a table of zeros"
+[ -n "$creep" ] && [ "$creep" = "$zero" ] || fail "the creep baseline's settlement ($creep m) is not the zero-load run's ($zero m)"
+grep -q "creep baseline" log.zeroTable && fail "creep.baseline = none ran a creep baseline"
+awk -F, 'NR == 2 { d = $9 - ($2 - $8); if (d < 0) d = -d; exit !($8 > 0 && d <= 1e-15 * $2) }' reference/summary.csv ||
+  fail "summary.csv: the net settlement is not the settlement less the creep: $(tail -1 reference/summary.csv)"
+rm -rf stages/runCyclic postProcessing/runCyclic constant/load.csv
+
+# killed at a random moment: before its first checkpoint or after one of them but the last (in the creep
+# baseline or in the loaded run), resumed until it finishes
 . "$here/../support/killAtCheckpoint.sh"
 checkpoints=$(grep -c '^checkpoint after' log.reference)
-killAtCheckpoint log.killed '^checkpoint after' 0 $((checkpoints / 2)) "${cyclic[@]}"
+killAtCheckpoint log.killed '^checkpoint after' 0 $((checkpoints - 1)) "${cyclic[@]}"
 [ "$killedStatus" = 137 ] || fail "runCyclic was not killed inside the run (exit $killedStatus)"
 # what a kill during a checkpoint or snapshot write leaves behind
 if [ -d stages/.runCyclic.work ]; then
@@ -105,6 +124,25 @@ read -r tension shear < <(awk -F, 'END { print $7, $8 }' postProcessing/runCycli
 [ "$(awk -F, 'NR == 2 { print $2 }' postProcessing/analyseBreakage/table2.csv)" = "$tension" ] || fail "tension breaks: analysis and run disagree"
 [ "$(awk -F, 'NR == 3 { print $2 }' postProcessing/analyseBreakage/table2.csv)" = "$shear" ] || fail "shear breaks: analysis and run disagree"
 [ "$(awk -F, 'END { print $7 }' postProcessing/analyseBreakage/perCycle.csv)" = "$((tension + shear))" ] || fail "per-cycle breaks do not add up"
+
+# a breakage zone: only the particles near the sleeper stay breakable, the others run as rigid bodies and
+# are written back as the clusters they were (the same spheres, bonds and clumps as the input); its box
+# is in the stage for ParaView and analyseBreakage reports the breaks at its boundary. A zone that holds
+# no particle (a box above the bed) or a malformed box is refused naming the key, and leaves the stage as it was.
+zone=("${cyclic[@]}" -overwrite -set creep.baseline=none -set breakage.zone=nearSleeper)
+before=$(md5sum < stages/runCyclic/stageInfo)
+expect 1 "breakage.zoneBox.*outside the bed" -- "${zone[@]}" -set breakage.zone=box -set "breakage.zoneBox=-1 -1 5 1 1 6"
+expect 1 "breakage.zoneBox.*six numbers" -- "${zone[@]}" -set breakage.zone=box -set "breakage.zoneBox=-1 -1 5"
+[ "$(md5sum < stages/runCyclic/stageInfo)" = "$before" ] || fail "a refused breakage zone changed the runCyclic stage"
+"${zone[@]}" -set breakage.zoneMargin=0.02 -set breakage.zoneDepth=0.03 > log.zone 2>&1 || fail "runCyclic with a breakage zone failed: $(tail -5 log.zone)"
+grep "particles breakable in the breakage zone" log.zone || fail "the run does not say how many particles the breakage zone holds"
+grep -q "[1-9][0-9]* rigid outside it" log.zone || fail "no particle ran rigid outside the breakage zone"
+[ -s stages/runCyclic/breakageZone.vtp ] || fail "the stage has no breakageZone.vtp"
+[ "$("$bin/checkStage" stages/runCyclic | head -1)" = "$("$bin/checkStage" stages/voidSleeper | head -1)" ] ||
+  fail "the run with a breakage zone did not write the clusters back: $("$bin/checkStage" stages/runCyclic | head -1)"
+"$bin/analyseBreakage" -case . -overwrite "${test[@]}" > log.zoneBreakage 2>&1 || fail "analyseBreakage after a zone run failed: $(tail -5 log.zoneBreakage)"
+grep "^breakage zone: " log.zoneBreakage || fail "analyseBreakage does not report the breaks at the zone's boundary"
+grep -q "^zoneTooSmall = " stages/analyseBreakage/stageInfo || fail "analyseBreakage's stageInfo has no zoneTooSmall"
 
 # lateral push: the parts sum to the total, and halving the rate changes the resistance by less than
 # 20 %. On this small bed a contact that starts hits with a force of about v sqrt(k m) (6 N at 6 mm/s

@@ -11,8 +11,12 @@ BDEM_PICTURES=0 ./compareCases "$work/results" || { echo "FAIL: compareCases exi
 [ "$(tail -n +2 "$work/results/summary.csv" | wc -l)" = 4 ] || fail "summary.csv does not have a row for each of the four cases"
 tail -n +2 "$work/results/summary.csv" | grep -iE '(^|,)(-?nan|-?inf)(,|$)' >/dev/null && fail "summary.csv holds a non-finite value"
 [ -s "$work/results/report.md" ] || fail "report.md missing"
+# the tutorials run the creep baseline (runCyclic's default): the net settlement is the settlement less the creep
+awk -F, 'NR > 1 { d = $13 - ($2 - $12); if (d < 0) d = -d; if (!($12 == $12 + 0) || d > 1e-12) bad++ } END { exit bad > 0 }' "$work/results/summary.csv" ||
+  fail "summary.csv: the net settlement is not the settlement less the creep: $(cat "$work/results/summary.csv")"
+grep -q '| creep \[mm\] | net \[mm\] |' "$work/results/report.md" || fail "report.md has no creep and net settlement columns"
 if command -v gnuplot >/dev/null; then
-  for png in fig8_meanContactForce fig9_settlement fig11a_brokenTotal fig11b_brokenTension fig11c_brokenShear fig12_lateralResistance; do
+  for png in fig8_meanContactForce fig9_settlement fig9b_netSettlement fig9c_creep fig11a_brokenTotal fig11b_brokenTension fig11c_brokenShear fig12_lateralResistance; do
     [ -s "$work/results/$png.png" ] || fail "$png.png missing"
   done
 fi

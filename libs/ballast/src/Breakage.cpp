@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace bdem::ballast {
 
@@ -41,6 +42,39 @@ BreakageCounts countBreaks(const std::vector<core::BondBreak>& breaks, double st
         c.points.push_back({b.position, mode + 1, b.time, cycle, zone});
     }
     return c;
+}
+
+double ZoneEdge::densityRatio() const {
+    const int core = inside - nearBoundary;
+    if (core <= 0 || bandVolume <= 0 || coreVolume <= 0) return std::numeric_limits<double>::quiet_NaN();
+    return (nearBoundary / bandVolume) / (core / coreVolume);
+}
+
+bool ZoneEdge::suggestsTooSmall(int minimumBreaks) const {
+    if (nearBoundary < minimumBreaks) return false;
+    const double ratio = densityRatio();
+    return std::isnan(ratio) || ratio >= 0.5;
+}
+
+ZoneEdge zoneEdge(const std::vector<BreakageCounts::Point>& points, const core::Vec3& lower, const core::Vec3& upper,
+                  double band, const std::array<bool, 6>& inBed) {
+    ZoneEdge e;
+    // the core: the box shrunk by the band at each face that bounds breakage
+    core::Vec3 coreLower = lower, coreUpper = upper;
+    for (int a = 0; a < 3; ++a) {
+        if (inBed[static_cast<std::size_t>(2 * a)]) coreLower[a] += band;
+        if (inBed[static_cast<std::size_t>(2 * a + 1)]) coreUpper[a] -= band;
+    }
+    const core::Vec3 box = upper - lower, inner = (coreUpper - coreLower).cwiseMax(0.0);
+    e.coreVolume = inner.prod();
+    e.bandVolume = box.prod() - e.coreVolume;
+    for (const auto& p : points) {
+        const core::Vec3& x = p.position;
+        if ((x.array() < lower.array()).any() || (x.array() > upper.array()).any()) continue;
+        ++e.inside;
+        if ((x.array() < coreLower.array()).any() || (x.array() > coreUpper.array()).any()) ++e.nearBoundary;
+    }
+    return e;
 }
 
 } // namespace bdem::ballast

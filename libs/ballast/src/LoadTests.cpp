@@ -154,6 +154,7 @@ void CyclicRecord::store(std::map<std::string, std::vector<double>>& numbers) co
     numbers["cyclicSamples"] = flattenRows(samples);
     numbers["cyclicCycles"] = flattenRows(cycles);
     numbers["cyclicMonitors"] = flattenRows(monitors);
+    if (!rigidForm.empty()) numbers["cyclicRigidForm"] = std::vector<double>(rigidForm.begin(), rigidForm.end());
 }
 
 CyclicRecord CyclicRecord::load(const std::map<std::string, std::vector<double>>& numbers, const std::string& where) {
@@ -170,6 +171,8 @@ CyclicRecord CyclicRecord::load(const std::map<std::string, std::vector<double>>
     r.samples = unflattenRows(required(numbers, "cyclicSamples", where), cyclicSampleColumns().size(), where, "samples");
     r.cycles = unflattenRows(required(numbers, "cyclicCycles", where), cyclicCycleColumns().size(), where, "cycles");
     r.monitors = unflattenRows(required(numbers, "cyclicMonitors", where), cyclicMonitorColumns().size(), where, "monitors");
+    if (const auto form = numbers.find("cyclicRigidForm"); form != numbers.end())
+        for (double t : form->second) r.rigidForm.push_back(static_cast<int>(t));
     if (r.cycles.size() != static_cast<std::size_t>(r.cyclesDone))
         throw InputError(where + ": the checkpoint holds " + std::to_string(r.cycles.size()) + " cycle rows for " +
                          std::to_string(r.cyclesDone) + " cycles done; it is damaged");
@@ -252,16 +255,21 @@ public:
         : sleeper_(sleeper), settings_(settings), record_(record) {}
 
     core::State run(const core::State& input, CyclicOutput& output) {
-        sim_.loadState(input);
         const bool fresh = record_.cyclesDone == 0;
-        if (fresh) begin(input);
+        core::State start = input;
+        if (fresh) {
+            record_.rigidForm.clear();
+            if (settings_.breakable) start = outsideTheZoneRigid(input);
+        }
+        sim_.loadState(start);
+        if (fresh) begin(start);
         prepare();
         if (fresh) {
             sim_.rebaselineEnergy();
             output.snapshot(0, sim_);
         }
         findMonitorSpheres(input);
-        Progress progress("cycles", settings_.cycles, settings_.progressInterval);
+        Progress progress(settings_.progressLabel, settings_.cycles, settings_.progressInterval);
         const double period = 1.0 / settings_.frequency;
         for (int c = record_.cyclesDone + 1; c <= settings_.cycles; ++c) {
             const std::size_t firstSample = record_.samples.size();
@@ -285,10 +293,33 @@ public:
             }
         }
         progress.update(settings_.cycles, details(), true);
-        return sim_.saveState();
+        if (record_.rigidForm.empty()) return sim_.saveState();
+        RigidForm form;
+        form.clumpTemplate = record_.rigidForm;
+        return clumpsBackToClusters(sim_.saveState(), form);
     }
 
 private:
+    core::State outsideTheZoneRigid(const core::State& input) {
+        RigidForm form = clustersToClumps(input, settings_.breakable);
+        std::size_t clusters = 0;
+        {
+            std::vector<int> groups;
+            for (std::size_t k = 0; k < input.radius.size(); ++k)
+                if (input.clump[k] < 0 && input.group[k] >= 0) groups.push_back(input.group[k]);
+            std::sort(groups.begin(), groups.end());
+            clusters = static_cast<std::size_t>(std::unique(groups.begin(), groups.end()) - groups.begin());
+        }
+        Log::instance().line(settings_.progressLabel.substr(0, settings_.progressLabel.find(',')) + ": " +
+                             std::to_string(clusters - form.rigid) + " of " + std::to_string(clusters) +
+                             " particles breakable in the breakage zone, " + std::to_string(form.rigid) +
+                             " rigid outside it");
+        if (clusters > 0 && form.rigid == clusters)
+            throw InputError("the breakage zone holds no ballast particle: it lies outside the bed");
+        record_.rigidForm = form.clumpTemplate;
+        return std::move(form.state);
+    }
+
     void begin(const core::State& input) {
         record_.startTime = input.time;
         record_.startCentroid = input.clumpPosition[sleeper_.clump];

@@ -281,7 +281,7 @@ core::State clumpsToClusters(const core::State& in, const std::vector<ClusterTem
     return s;
 }
 
-RigidForm clustersToClumps(const core::State& in) {
+RigidForm clustersToClumps(const core::State& in, const std::function<bool(const Vec3&)>& staysBonded) {
     RigidForm form;
     core::State& s = form.state;
     s = in;
@@ -315,6 +315,7 @@ RigidForm clustersToClumps(const core::State& in) {
             momentum += m * in.velocity[k];
         }
         props.centroid /= props.mass;
+        if (staysBonded && staysBonded(in.settings.wrapped(props.centroid))) continue;
         for (int k = r.first; k <= r.last; ++k) {
             const core::MassProperties one = core::solidSphere(in.position[k], in.radius[k], in.mass[k] / (4.0 / 3.0 * std::numbers::pi * std::pow(in.radius[k], 3)));
             const Vec3 d = in.position[k] - props.centroid;

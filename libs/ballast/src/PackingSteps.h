@@ -144,7 +144,9 @@ struct RigidForm {
     std::vector<int> clumpTemplate; ///< per clump of `state`: kKeepRigid or kRelease
     std::size_t rigid = 0;
 };
-RigidForm clustersToClumps(const core::State& clusters);
+/// `staysBonded` (when given) keeps the clusters whose mass centre (moved into the base period) it accepts
+/// as bonded spheres: a breakage zone, with rigid particles outside it.
+RigidForm clustersToClumps(const core::State& clusters, const std::function<bool(const Vec3&)>& staysBonded = {});
 core::State clumpsBackToClusters(const core::State& rigid, const RigidForm& form);
 
 /// Relax a bed to the ratio criterion, as rigid particles (then back to bonded clusters, which settle

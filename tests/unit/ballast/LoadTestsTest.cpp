@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 using namespace bdem;
@@ -23,7 +25,23 @@ struct SlabOnFloor {
     SleeperRecord record;
 };
 
-SlabOnFloor slabOnFloor() {
+SlabOnFloor slabOnFloor(bool withPairs = false);
+
+/// The slab with a bonded pair of spheres (a two-sphere ballast particle) resting on the floor beyond
+/// each of its ends: the pair at x < 0 is group 1 (spheres left, left + 1), the other group 2.
+struct SlabAndPairs {
+    SlabOnFloor scene;
+    int left = -1, right = -1;
+};
+
+SlabAndPairs slabAndPairs() {
+    SlabAndPairs out{slabOnFloor(true), -1, -1};
+    out.left = static_cast<int>(out.scene.state.radius.size()) - 4;
+    out.right = out.left + 2;
+    return out;
+}
+
+SlabOnFloor slabOnFloor(bool withPairs) {
     const double r = 0.01;
     const geometry::Solid solid = geometry::boxSolid(Vec3(-0.1, -0.03, 0), Vec3(0.1, 0.03, 0.04), "slab");
     core::Simulation sim;
@@ -44,6 +62,15 @@ SlabOnFloor slabOnFloor() {
     props.centroid = solid.moments().centroid;
     props.inertia = 2800 * solid.moments().inertia;
     sim.addClump(centres, std::vector<double>(centres.size(), r), m, &props, -1);
+    if (withPairs) {
+        const int ballast = sim.addMaterial(core::Material{"ballast", 1e6, 1e6, 0.5, 2600.0, 1.0, 1.0});
+        for (int side = 0; side < 2; ++side) {
+            const double x = side == 0 ? -0.15 : 0.15;
+            const int a = sim.addSphere(Vec3(x, -r, r), r, ballast, Vec3::Zero(), side + 1);
+            const int b = sim.addSphere(Vec3(x, r, r), r, ballast, Vec3::Zero(), side + 1);
+            sim.addBond(a, b, core::BondStrength{1e30, 1e30});
+        }
+    }
     SlabOnFloor out{sim.saveState(), {}};
     out.record.clump = 0;
     out.record.sphereRadius = r;
@@ -152,6 +179,81 @@ TEST(CyclicRun, ResumingFromACheckpointEndsBitIdentical) {
     EXPECT_EQ(a.velocity, b.velocity);
     EXPECT_EQ(straight.samples, resumed.samples);
     EXPECT_EQ(straight.cycles, resumed.cycles);
+}
+
+TEST(CyclicRun, OutsideTheBreakageZoneParticlesRunRigidAndComeBackAsTheirClusters) {
+    const SlabAndPairs scene = slabAndPairs();
+    CyclicSettings s = staticLoad(2.0);
+    s.load = FastenerLoad::sine(2.0, 5.0);
+    s.breakable = [](const Vec3& centre) { return centre.x() < 0; };
+    CyclicRecord record;
+    KeepNothing output;
+    const core::State end = runCyclic(scene.scene.state, scene.scene.record, s, record, output);
+
+    // while it ran: the pair outside the zone was one rigid body (a clump after the sleeper's), the pair
+    // inside two bonded spheres
+    const core::State& running = output.saved;
+    ASSERT_EQ(running.clumpMass.size(), 2u);
+    EXPECT_EQ(running.clump[scene.right], 1);
+    EXPECT_EQ(running.clump[scene.right + 1], 1);
+    EXPECT_EQ(running.clump[scene.left], -1);
+    EXPECT_NEAR(running.clumpMass[1], scene.scene.state.mass[scene.right] + scene.scene.state.mass[scene.right + 1], 1e-15);
+    // the written state: both pairs clusters again, with their masses and bonds
+    ASSERT_EQ(end.clumpMass.size(), 1u);
+    EXPECT_EQ(end.clump[scene.right], -1);
+    EXPECT_EQ(end.mass[scene.right], scene.scene.state.mass[scene.right]);
+    ASSERT_EQ(end.bonds.size(), 2u);
+    for (const core::Bond& b : end.bonds) EXPECT_EQ(b.state, core::BondState::Intact);
+    // the rigid form survives a checkpoint's record, and a resumed run ends bit-identical
+    std::map<std::string, std::vector<double>> numbers;
+    output.savedRecord.store(numbers);
+    CyclicRecord resumed = CyclicRecord::load(numbers, "the test's checkpoint");
+    EXPECT_EQ(resumed.rigidForm, record.rigidForm);
+    KeepNothing again;
+    const core::State b = runCyclic(running, scene.scene.record, s, resumed, again);
+    EXPECT_EQ(end.position, b.position);
+    EXPECT_EQ(end.velocity, b.velocity);
+}
+
+TEST(CyclicRun, ABreakageZoneWithoutAParticleIsRefused) {
+    const SlabAndPairs scene = slabAndPairs();
+    CyclicSettings s = staticLoad(2.0);
+    s.breakable = [](const Vec3&) { return false; };
+    CyclicRecord record;
+    KeepNothing output;
+    EXPECT_THROW(runCyclic(scene.scene.state, scene.scene.record, s, record, output), InputError);
+}
+
+TEST(Breakage, BreaksThatDoNotThinOutAtTheZoneBoundarySayTheZoneIsTooSmall) {
+    // a 1 m cube zone, a band of 0.1 m at every face but the top (beyond it there is no bed)
+    const Vec3 lower(0, 0, 0), upper(1, 1, 1);
+    const std::array<bool, 6> inBed{true, true, true, true, true, false};
+    std::vector<BreakageCounts::Point> uniform, centred;
+    for (int i = 0; i < 10; ++i)
+        for (int j = 0; j < 10; ++j)
+            for (int k = 0; k < 10; ++k) {
+                BreakageCounts::Point p;
+                p.position = Vec3(0.05 + 0.1 * i, 0.05 + 0.1 * j, 0.05 + 0.1 * k);
+                uniform.push_back(p);
+                p.position = Vec3(0.5, 0.5, 0.3) + 0.02 * Vec3(i - 4.5, j - 4.5, k - 4.5);
+                centred.push_back(p);
+            }
+    const ZoneEdge even = zoneEdge(uniform, lower, upper, 0.1, inBed);
+    EXPECT_EQ(even.inside, 1000);
+    // the band holds every point in the outer layer of five faces: 1000 - 8 x 8 x 9
+    EXPECT_EQ(even.nearBoundary, 1000 - 8 * 8 * 9);
+    EXPECT_NEAR(even.densityRatio(), 1.0, 1e-12);
+    EXPECT_TRUE(even.suggestsTooSmall());
+    const ZoneEdge inner = zoneEdge(centred, lower, upper, 0.1, inBed);
+    EXPECT_EQ(inner.nearBoundary, 0);
+    EXPECT_FALSE(inner.suggestsTooSmall());
+    // near the open top only: not near a boundary that bounds breakage
+    BreakageCounts::Point top;
+    top.position = Vec3(0.5, 0.5, 0.99);
+    EXPECT_EQ(zoneEdge({top}, lower, upper, 0.1, inBed).nearBoundary, 0);
+    // outside the zone: not counted
+    top.position = Vec3(0.5, 0.5, 1.5);
+    EXPECT_EQ(zoneEdge({top}, lower, upper, 0.1, inBed).inside, 0);
 }
 
 /// 1 mm at 10 mm/s in 20 samples, reported at 0.5 mm.

@@ -56,4 +56,23 @@ struct BreakageCounts {
 BreakageCounts countBreaks(const std::vector<core::BondBreak>& breaks, double startTime, double frequency, int cycles,
                            const ZoneLayout& layout);
 
+/// How a run's breaks lie against the boundary of its breakage zone (runCyclic's breakage.zone): the
+/// breaks inside the box [lower, upper], those within `band` (a particle size) of one of its faces that
+/// lies inside the bed (`inBed[f]` for faces -x, +x, -y, +y, -z, +z; a face beyond the bed bounds no
+/// breakage), and the breaks per volume of the box in that band against those in the rest of it (the
+/// bed's shape is not subtracted from either volume). Breakage that does not die out toward the
+/// boundary (a density ratio near 1 or above) would have gone on outside it: the zone is too small.
+struct ZoneEdge {
+    int inside = 0, nearBoundary = 0;
+    double bandVolume = 0, coreVolume = 0; ///< [m^3]
+    /// Breaks per volume near the boundary over breaks per volume in the core; NaN without breaks in
+    /// the core or an empty band.
+    double densityRatio() const;
+    /// The breaks do not thin out toward the boundary: at least `minimumBreaks` near it at a density of
+    /// at least half the core's (or none in the core at all).
+    bool suggestsTooSmall(int minimumBreaks = 5) const;
+};
+ZoneEdge zoneEdge(const std::vector<BreakageCounts::Point>& points, const core::Vec3& lower, const core::Vec3& upper,
+                  double band, const std::array<bool, 6>& inBed);
+
 } // namespace bdem::ballast

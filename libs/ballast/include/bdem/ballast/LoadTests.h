@@ -14,6 +14,7 @@
 #include "bdem/core/Simulation.h"
 #include "bdem/core/State.h"
 
+#include <functional>
 #include <map>
 #include <string>
 #include <limits>
@@ -55,6 +56,11 @@ struct CyclicSettings {
     std::vector<Vec3> monitors; ///< the cluster nearest each point is followed
     int threads = 1;
     double progressInterval = 5.0;
+    std::string progressLabel = "cycles"; ///< the progress line's stage name (the creep baseline has its own)
+    /// A breakage zone: only the clusters whose mass centre (in the base period) this accepts stay bonded
+    /// and breakable; the others run as rigid clumps of the same spheres and mass, their bonds dormant,
+    /// and come back as the clusters they were in the final state. Empty: every particle breakable.
+    std::function<bool(const Vec3&)> breakable;
 };
 
 /// Column layouts of the record's tables (name, SI unit).
@@ -75,6 +81,9 @@ struct CyclicRecord {
     double startTension = 0, startShear = 0; ///< bonds already broken before loading
     int cyclesDone = 0;
     std::vector<int> monitorGroups; ///< cluster followed by each monitor
+    /// With a breakage zone: what each clump of the running state goes back to at the end (the rigid
+    /// form's clump templates); empty without one.
+    std::vector<int> rigidForm;
     std::vector<std::vector<double>> samples, cycles, monitors;
 
     /// As numbers for StateExtras, and back; InputError naming `where` when they do not fit together.
