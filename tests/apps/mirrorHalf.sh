@@ -3,7 +3,8 @@
 # x >= 0 with a mirror plane at x = 0 (no left wall or slope, spheres meeting their images, nothing below
 # the plane); placeSleeper cuts the sleeper there (one clump the plane cuts, no sphere on the plane);
 # runCyclic loads the half; pushLateral, whose push breaks the symmetry, pushes the whole scene rebuilt
-# from the half: no plane, twice the spheres, the bed on both sides. A misspelt symmetry is refused by name.
+# from the half: no plane, twice the spheres, the bed on both sides. A misspelt symmetry and a void pattern
+# that is not symmetric about the plane are refused by name.
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 bin="$1"
@@ -40,6 +41,15 @@ awk -v x="$(scene minX packBed)" 'BEGIN { exit !(x >= 0) }' || fail "packBed: a 
 run placeSleeper "${sym[@]}" -set fill.ratio=0.3 -set relax.ratio=0.3 -set run.kineticDecay=0.3
 [ "$(scene cutClumps placeSleeper)" = 1 ] || fail "placeSleeper: $(scene cutClumps placeSleeper) clumps cut by the plane, expected the sleeper"
 awk -v x="$(scene minX placeSleeper)" 'BEGIN { exit !(x > 0) }' || fail "placeSleeper: a sphere at x = $(scene minX placeSleeper), on or below the plane"
+
+# a void pattern the half model cannot stand for is refused, naming the key: a box beyond the plane (it
+# would remove nothing) and one across it unevenly (its mirror image would be another void)
+: > "$c/system/voidSleeperDict"
+before=$(ls "$c/stages")
+for box in "-0.05 -0.02 -0.01 0.01 -0.03 0" "-0.03 0.01 -0.01 0.01 -0.03 0"; do
+  expect 1 "void.boxes.*box1" -- "$bin/voidSleeper" -case "$c" "${half[@]}" -set void.case=custom -set "void.boxes=$box"
+done
+[ "$(ls "$c/stages")" = "$before" ] || fail "a refused void pattern wrote a stage"
 
 run runCyclic -from placeSleeper -set load.cycles=1
 [ -f "$c/postProcessing/runCyclic/summary.csv" ] || fail "runCyclic wrote no summary"
