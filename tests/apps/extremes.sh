@@ -20,7 +20,8 @@ cd "$work/case" || exit 1
 test=(-set run.preset=test)
 
 # one cycle at 100 Hz from the voided bed, nothing but the tables
-cyclic=("$bin/runCyclic" -case . -threads "${BDEM_TEST_THREADS:-2}" -overwrite "${test[@]}" -set load.frequency=100 -set load.cycles=1
+# the loaded run alone: its stability is what is checked (the creep baseline is apps.loadTests')
+cyclic=("$bin/runCyclic" -case . -threads "${BDEM_TEST_THREADS:-2}" -overwrite "${test[@]}" -set creep.baseline=none -set load.frequency=100 -set load.cycles=1
         -set output.samplesPerCycle=10 -set output.snapshotEvery=0 -set output.checkpointEvery=0)
 pack=("$bin/packBed" -case . -threads "${BDEM_TEST_THREADS:-2}" -overwrite "${test[@]}" -set rain.maxTime=0.03 -set compaction.maxTime=0.01
       -set relax.maxTime=0.01 -set relax.ratio=100)

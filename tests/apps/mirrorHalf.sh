@@ -51,7 +51,8 @@ for box in "-0.05 -0.02 -0.01 0.01 -0.03 0" "-0.03 0.01 -0.01 0.01 -0.03 0"; do
 done
 [ "$(ls "$c/stages")" = "$before" ] || fail "a refused void pattern wrote a stage"
 
-run runCyclic -from placeSleeper -set load.cycles=1
+# the loaded half alone (the creep baseline runs the same code unloaded; apps.loadTests checks it)
+run runCyclic -from placeSleeper -set load.cycles=1 -set creep.baseline=none
 [ -f "$c/postProcessing/runCyclic/summary.csv" ] || fail "runCyclic wrote no summary"
 run pushLateral -from runCyclic -set push.displacement=0.0004 -set report.displacement=0.0002 -set report.window=0.0002
 [ "$(scene mirrorPlanes pushLateral)" = 0 ] || fail "pushLateral: its stage is still mirrored"

@@ -33,6 +33,10 @@ iniValue() {
 startMarker=$(mktemp)
 trap 'rm -f "$startMarker"' EXIT
 
+# Under the sanitizers (Alltest's second pass, which runs middleHanging again) runCyclic runs the loaded
+# cycles alone: the creep baseline is the same code without the load, which apps.loadTests runs there,
+# and it doubled this case's runCyclic (the case took 190 s against 96 s the run before, on a slower day)
+if [ "${BDEM_UNDER_SANITIZERS:-0}" = 1 ] && ! grep -q '^\[creep\]' system/runCyclicDict; then printf '\n[creep]\nbaseline = none\n' >> system/runCyclicDict; fi
 BDEM_DIR="$src" BDEM_BIN="$bin" ./Allrun -test || { echo "FAIL: Allrun -test exited $?"; exit 1; }
 expected=(voidSleeper runCyclic pushLateral analyseBreakage)
 [ "$name" = normal ] && expected=(generateGradation packBed placeSleeper "${expected[@]}")
