@@ -11,13 +11,14 @@ namespace bdem::apps {
 
 void writePhases(const std::filesystem::path& folder, const std::vector<ballast::PhaseReport>& phases) {
     caseio::CsvTable table({{"phase", "-"}, {"steps", "-"}, {"simulated time", "s"}, {"wall time", "s"},
-                            {"final ratio", "-"}, {"converged", "-"}});
+                            {"final ratio", "-"}, {"converged", "-"},
+                            {"creep speed", "m/s"}, {"at rest by creep", "-"}});
     Log& log = Log::instance();
     log.line("\nphase      steps   simulated [s]   wall [s]   ratio");
     for (std::size_t k = 0; k < phases.size(); ++k) {
         const auto& p = phases[k];
         table.addRow({static_cast<double>(k), static_cast<double>(p.steps), p.simulatedTime, p.wallTime, p.finalRatio,
-                      p.converged ? 1.0 : 0.0});
+                      p.converged ? 1.0 : 0.0, p.creepSpeed, p.atRestByCreep ? 1.0 : 0.0});
         char line[128];
         std::snprintf(line, sizeof line, "%-8s %8lld %15.4g %10.1f %9.3g", p.name.c_str(), static_cast<long long>(p.steps),
                       p.simulatedTime, p.wallTime, p.finalRatio);

@@ -51,7 +51,18 @@ const config::Schema& packBedDict() {
             .real("relax.damping", defaults.relaxDamping, halfOpen(0, 1), "local damping while relaxing [-]")
             .real("relax.ratio", defaults.relaxRatio, positive(),
                   "equilibrium: mean unbalanced force / mean contact force below this [-]")
-            .real("relax.maxTime", defaults.relaxMaxTime, positive(), "longest simulated relaxation; not reaching the ratio is an error [s]")
+            .real("relax.maxTime", defaults.relaxMaxTime, positive(),
+                  "longest simulated relaxation; ending it neither at the ratio nor at rest by creep is an error [s]")
+            .real("relax.creepSpeed", defaults.relaxCreepSpeed, nonNegative(),
+                  "at rest also when the bed's mass centre sinks slower than this over each of two consecutive "
+                  "windows of relax.creepWindow with the ratio below relax.creepRatio (settling, unloading and the "
+                  "bonded relaxation; a bed whose slopes creep never reaches the ratio, doc/engine.md); 0: the "
+                  "ratio only [m/s]")
+            .real("relax.creepWindow", defaults.relaxCreepWindow, positive(),
+                  "the window over which the creep is measured [s]")
+            .real("relax.creepRatio", defaults.relaxCreepRatio, positive(),
+                  "at rest by creep only below this unbalanced-force ratio: a bed out of balance hardly sinks "
+                  "while its contacts rebalance elastically [-]")
             .integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e7),
                      "convergence checks between checkpoints within a phase, which -resume continues from (there is "
                      "one at the end of every phase too); 0: only those [-]")
@@ -86,6 +97,9 @@ ballast::PackingSettings readSettings(const config::Dictionary& d, int threads, 
     s.relaxDamping = d.real("relax.damping");
     s.relaxRatio = d.real("relax.ratio");
     s.relaxMaxTime = d.real("relax.maxTime");
+    s.relaxCreepSpeed = d.real("relax.creepSpeed");
+    s.relaxCreepWindow = d.real("relax.creepWindow");
+    s.relaxCreepRatio = d.real("relax.creepRatio");
     s.threads = threads;
     s.progressInterval = progressInterval;
     return s;
@@ -159,6 +173,10 @@ void pack(tool::Context& ctx) {
     ctx.stageInfo().set("spheres", std::to_string(measures.spheres));
     ctx.stageInfo().set("sectionPorosity", formatNumber(measures.sectionPorosity));
     ctx.stageInfo().set("coordination", formatNumber(measures.coordination));
+    const ballast::PhaseReport& relax = result.phases.back();
+    ctx.stageInfo().set("atRestBy", relax.atRestByCreep ? "creep" : "ratio");
+    ctx.stageInfo().set("relaxRatio", formatNumber(relax.finalRatio));
+    ctx.stageInfo().set("relaxCreepSpeed", formatNumber(relax.creepSpeed));
     ctx.stageInfo().set("end", tool::timestamp());
     stage.commit(ctx.stageInfo());
     checkpoints.finished();

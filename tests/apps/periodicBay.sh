@@ -3,7 +3,8 @@
 # step (run.stepLimit = spectral). packBed makes a bay that repeats along the track: no end walls, touching
 # pairs across the boundary, the state saved with the step limit; placeSleeper, with its own step limit
 # over the bed's, fills the cribs of that bay without overlaps across the boundary; a period shorter than two particle sizes is
-# refused naming the key, and leaves the stage that is there untouched.
+# refused naming the key, and leaves the stage that is there untouched. packBed and placeSleeper, held to
+# a ratio out of reach, end their relaxations at rest by creep (relax.creepSpeed), and say so.
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 bin="$1"
@@ -20,10 +21,22 @@ touch "$c/system/generateGradationDict" "$c/system/packBedDict" "$c/constant/mat
 "$bin/generateGradation" -case "$c" "${small[@]}" -set curve.file=specialGradeMidline -set clusters.maxSpheres=8 \
   >/dev/null || { echo "FAIL: generateGradation"; exit 1; }
 # loose targets and no plate: this checks the periodic bay, not the packing (the engine's tests check
-# that wrapping bodies give the same bytes for any thread count)
+# that wrapping bodies give the same bytes for any thread count). The ratio is out of reach, so the
+# settling, unloading and relaxation end at rest by creep (short windows, a loose cap)
 "$bin/packBed" -case "$c" "${small[@]}" -threads "${BDEM_TEST_THREADS:-2}" -set compaction.control=none -set rain.ratio=0.3 \
-  -set relax.ratio=0.3 >"$c/log" 2>&1 || { tail "$c/log"; echo "FAIL: packBed with periodic ends"; exit 1; }
+  -set relax.ratio=1e-9 -set relax.creepSpeed=0.01 -set relax.creepWindow=0.005 -set relax.creepRatio=0.3 \
+  >"$c/log" 2>&1 || { tail "$c/log"; echo "FAIL: packBed with periodic ends"; exit 1; }
 grep "finished in" "$c/log"
+grep -q "^atRestBy = creep" "$c/stages/packBed/stageInfo" || fail "packBed: stageInfo does not say the bed is at rest by creep"
+for phase in settle unload relax; do
+  grep -q "^$phase: at rest by creep (mass centre sinking .* below 0.01 m/s over 2 windows of 0.005 s" "$c/log" ||
+    fail "packBed: the $phase phase did not end at rest by creep"
+done
+# phases.csv: converged (column 6) and at rest by creep (8) in the last three phases, the creep speed (7)
+# below the limit
+tail -n 3 "$c/stages/packBed/postProcessing/phases.csv" |
+  awk -F, '!($6 == 1 && $8 == 1 && $7 < 0.01 && $7 > -0.01) { bad = 1 } END { exit bad }' ||
+  fail "packBed: phases.csv does not record the phases at rest by creep: $(tail -n 3 "$c/stages/packBed/postProcessing/phases.csv")"
 scene=$("$bin/checkStage" "$c/stages/packBed" --print-scene) || fail "the periodic bed does not load: $scene"
 read -r _ axis _ period _ limit _ walls _ crossing _ <<<"$scene"
 [ "$axis" = 1 ] && [ "$period" = 0.14 ] || fail "packBed: periodic axis $axis, period $period; expected y (1), 0.14 m"
@@ -47,9 +60,13 @@ EOF
 : > "$c/system/placeSleeperDict"
 # run.stepLimit = bound here, after packBed's spectral: the tool's own choice goes over its input stage's
 "$bin/placeSleeper" -case "$c" "${small[@]}" -set run.stepLimit=bound -threads "${BDEM_TEST_THREADS:-2}" -set sleeper.sphereRadius=0.004 \
-  -set fill.ratio=0.3 -set relax.ratio=0.3 -set run.kineticDecay=0.3 >"$c/log.place" 2>&1 ||
-  { tail "$c/log.place"; fail "placeSleeper on the periodic bed"; }
+  -set fill.ratio=0.3 -set relax.ratio=1e-9 -set relax.creepSpeed=0.01 -set relax.creepWindow=0.005 -set relax.creepRatio=0.3 \
+  -set run.kineticDecay=0.3 >"$c/log.place" 2>&1 || { tail "$c/log.place"; fail "placeSleeper on the periodic bed"; }
 grep "finished in" "$c/log.place"
+# its relaxation (rigid particles, then the bonds) comes to rest by creep as packBed's does
+for phase in relax bonds; do
+  grep -q "^$phase: at rest by creep" "$c/log.place" || fail "placeSleeper: the $phase phase did not end at rest by creep"
+done
 if [ -d "$c/stages/placeSleeper" ]; then
   scene=$("$bin/checkStage" "$c/stages/placeSleeper" --print-scene) || fail "the placed sleeper does not load: $scene"
   read -r _ axis _ _ _ limit _ _ _ crossing _ <<<"$scene"

@@ -289,6 +289,9 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     }
 
     // ---- trim to the section (centroid rule), the slopes, and settling as rigid particles ----------------
+    // From here on the bed may also be at rest by creep: a bed whose slopes creep slowly never reaches the
+    // ratio (doc/engine.md, "Why the small beds reach the ratio")
+    chain.setCreepCriterion(settings.relaxCreepSpeed, settings.relaxCreepWindow, settings.relaxCreepRatio);
     if (const auto start = chain.begin("settle"); start != PhaseChain::Start::Done) {
         core::Simulation bed;
         if (start == PhaseChain::Start::Fresh) {
@@ -348,11 +351,17 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     const PhaseReport& relax = result.phases.back();
     result.bondsBrokenWhileRelaxing =
         state.breaks.size() - static_cast<std::size_t>(valueOf(values, "breaksBeforeRelax", checkpoints.resumeSource));
-    if (!relax.converged)
+    if (!relax.converged) {
+        const std::string creep = settings.relaxCreepSpeed > 0
+                                      ? ", and its mass centre sank " + formatNumber(relax.creepSpeed) +
+                                            " m/s over the last window, not below relax.creepSpeed = " +
+                                            formatNumber(settings.relaxCreepSpeed) + " m/s"
+                                      : "";
         throw NumericalError("relax: the unbalanced-force ratio is " + formatNumber(relax.finalRatio) + " after " +
                              formatNumber(relax.simulatedTime) + " s, above the target " +
-                             formatNumber(settings.relaxRatio) +
-                             "; raise relax.maxTime or relax.ratio in system/packBedDict");
+                             formatNumber(settings.relaxRatio) + creep +
+                             "; raise relax.maxTime, relax.ratio or relax.creepSpeed in system/packBedDict");
+    }
     result.clusterTemplate = keptTemplate;
     result.state = state;
     return result;

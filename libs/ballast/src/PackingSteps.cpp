@@ -89,6 +89,10 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
     const double expectedSteps = maxTime / sim.timeStep();
     Progress progress(name, expectedSteps, settings.progressInterval);
     double ratio = INFINITY, peakKinetic = resume ? resume->peakKinetic : 0.0;
+    const bool watchCreep = settings.creepSpeed > 0;
+    double windowStart = resume ? resume->creepWindowStart : sim.time();
+    double windowHeight = resume ? resume->creepWindowHeight : sim.freeMassCentre().z();
+    int calmWindows = resume ? resume->calmWindows : 0;
     const bool checkpoints = settings.checkpointEvery > 0 && settings.checkpoint;
     while (sim.time() - start < maxTime) {
         sim.step(settings.checkInterval);
@@ -99,31 +103,57 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
         const double kinetic = sim.energy().kinetic;
         peakKinetic = std::max(peakKinetic, kinetic);
         progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio));
+        // The creep is measured over whole windows, not from the velocities: rattlers and the bed's
+        // elastic ringing move the mass centre back and forth, a creeping slope moves it down.
+        bool creepCalm = false;
+        if (watchCreep && sim.time() - windowStart >= settings.creepWindow) {
+            const double height = sim.freeMassCentre().z();
+            report.creepSpeed = (windowHeight - height) / (sim.time() - windowStart);
+            const bool calmWindow = std::abs(report.creepSpeed) < settings.creepSpeed && ratio < settings.creepRatio;
+            calmWindows = calmWindow ? calmWindows + 1 : 0;
+            windowStart = sim.time();
+            windowHeight = height;
+            creepCalm = calmWindows >= settings.creepWindows;
+        }
         const bool calm = !waitForKineticDecay || kinetic <= settings.kineticDecay * peakKinetic;
-        if (ratio < ratioTarget && calm && (!ready || ready())) {
-            report.converged = true;
-            break;
+        if ((ratio < ratioTarget && calm) || creepCalm) {
+            if (!ready || ready()) {
+                report.converged = true;
+                report.atRestByCreep = !(ratio < ratioTarget && calm);
+                break;
+            }
         }
         const std::int64_t checks = (sim.stepCount() - firstStep) / settings.checkInterval;
         if (checkpoints && checks % settings.checkpointEvery == 0 && sim.time() - start < maxTime)
-            settings.checkpoint(sim, PhaseResume{start, firstStep, peakKinetic, wallBefore + clock.seconds()});
+            settings.checkpoint(sim, PhaseResume{start, firstStep, peakKinetic, wallBefore + clock.seconds(), windowStart,
+                                                 windowHeight, calmWindows});
     }
     progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio), true);
     report.steps = sim.stepCount() - firstStep;
     report.simulatedTime = sim.time() - start;
     report.wallTime = wallBefore + clock.seconds();
     report.finalRatio = ratio;
-    Log::instance().line(name + ": " + (report.converged ? "reached" : "did not reach") + " ratio " +
-                         formatNumber(ratioTarget) + " after " + std::to_string(report.steps) + " steps, " +
+    std::string how = report.converged ? "reached" : "did not reach";
+    how += " ratio " + formatNumber(ratioTarget);
+    if (report.atRestByCreep)
+        how = "at rest by creep (mass centre sinking " + formatNumber(report.creepSpeed) + " m/s, below " +
+              formatNumber(settings.creepSpeed) + " m/s over " + std::to_string(settings.creepWindows) + " windows of " +
+              formatNumber(settings.creepWindow) + " s with the ratio below " + formatNumber(settings.creepRatio) +
+              "; ratio " + formatNumber(ratio) + ", above the target " + formatNumber(ratioTarget) + ")";
+    else if (!report.converged && watchCreep)
+        how += " nor creep below " + formatNumber(settings.creepSpeed) + " m/s (last window " + formatNumber(report.creepSpeed) + " m/s)";
+    Log::instance().line(name + ": " + how + " after " + std::to_string(report.steps) + " steps, " +
                          formatNumber(report.simulatedTime) + " s simulated, " + formatDuration(report.wallTime));
     return report;
 }
 
 namespace {
-// A report as numbers: steps, simulated time, wall time, final ratio, converged.
-constexpr std::size_t kReportWidth = 5;
+// A report as numbers: steps, simulated time, wall time, final ratio, converged, creep speed, at rest by creep.
+constexpr std::size_t kReportWidth = 7;
 constexpr const char* kReportsKey = "chain.reports";
-constexpr const char* kWithinKey = "chain.within"; // startTime, firstStep, peakKinetic, wallTime
+// startTime, firstStep, peakKinetic, wallTime, creepWindowStart, creepWindowHeight, calmWindows
+constexpr const char* kWithinKey = "chain.within";
+constexpr std::size_t kWithinWidth = 7;
 constexpr const char* kCountKey = "chain.checkpoints";
 constexpr const char* kValuePrefix = "chain.value.";
 
@@ -157,14 +187,18 @@ PhaseChain::PhaseChain(const StageCheckpoints& checkpoints, PhaseControl control
         r.wallTime = reports[k + 2];
         r.finalRatio = reports[k + 3];
         r.converged = reports[k + 4] != 0;
+        r.creepSpeed = reports[k + 5];
+        r.atRestByCreep = reports[k + 6] != 0;
         reports_.push_back(r);
     }
     const std::vector<double>& within = recordEntry(record, kWithinKey, 0, source);
-    if (within.size() == 4)
-        within_ = PhaseResume{within[0], static_cast<std::int64_t>(within[1]), within[2], within[3]};
+    if (within.size() == kWithinWidth)
+        within_ = PhaseResume{within[0], static_cast<std::int64_t>(within[1]), within[2], within[3], within[4], within[5],
+                              static_cast<int>(within[6])};
     else if (!within.empty())
         throw InputError(source + ": the checkpoint's '" + std::string(kWithinKey) + "' has " +
-                         std::to_string(within.size()) + " numbers where 0 or 4 belong; start again with -overwrite");
+                         std::to_string(within.size()) + " numbers where 0 or " + std::to_string(kWithinWidth) +
+                         " belong; start again with -overwrite");
     count_ = static_cast<int>(recordEntry(record, kCountKey, 1, source).at(0));
     const std::string prefix = kValuePrefix;
     for (const auto& [key, numbers] : record)
@@ -205,6 +239,12 @@ PhaseReport PhaseChain::run(core::Simulation& sim, double ratioTarget, double ma
     return report;
 }
 
+void PhaseChain::setCreepCriterion(double speed, double window, double ratioCap) {
+    control_.creepSpeed = speed;
+    control_.creepWindow = window;
+    control_.creepRatio = ratioCap;
+}
+
 void PhaseChain::record(PhaseReport report) {
     report.name = names_.back();
     reports_.push_back(report);
@@ -217,8 +257,11 @@ void PhaseChain::checkpoint(const core::State& state, const PhaseResume* within)
     CheckpointRecord record;
     std::vector<double>& reports = record[kReportsKey];
     for (const PhaseReport& r : reports_)
-        reports.insert(reports.end(), {static_cast<double>(r.steps), r.simulatedTime, r.wallTime, r.finalRatio, r.converged ? 1.0 : 0.0});
-    record[kWithinKey] = within ? std::vector<double>{within->startTime, static_cast<double>(within->firstStep), within->peakKinetic, within->wallTime}
+        reports.insert(reports.end(), {static_cast<double>(r.steps), r.simulatedTime, r.wallTime, r.finalRatio,
+                                       r.converged ? 1.0 : 0.0, r.creepSpeed, r.atRestByCreep ? 1.0 : 0.0});
+    record[kWithinKey] = within ? std::vector<double>{within->startTime, static_cast<double>(within->firstStep),
+                                                      within->peakKinetic, within->wallTime, within->creepWindowStart,
+                                                      within->creepWindowHeight, static_cast<double>(within->calmWindows)}
                                 : std::vector<double>{};
     record[kCountKey] = {static_cast<double>(++count_)};
     for (const auto& [key, numbers] : values_) record[kValuePrefix + key] = numbers;

@@ -41,6 +41,9 @@ struct PhaseResume {
     std::int64_t firstStep = 0;  ///< the step count then
     double peakKinetic = 0;      ///< the phase's largest kinetic energy so far [J]
     double wallTime = 0;         ///< wall time spent in it before [s]
+    double creepWindowStart = 0; ///< simulated time at which the creep window in progress began [s]
+    double creepWindowHeight = 0; ///< the moving bodies' mass centre height then [m]
+    int calmWindows = 0;         ///< consecutive creep windows below the creep speed so far
 };
 
 /// How often a phase checks its end and reports, and its checkpoints.
@@ -54,10 +57,19 @@ struct PhaseControl {
     int checkpointEvery = 0;
     std::function<void(core::Simulation&, const PhaseResume&)> checkpoint;
     const PhaseResume* resume = nullptr; ///< the phase continues from a checkpoint
+    /// A second way to rest: the moving bodies' mass centre sinks slower than creepSpeed over each of
+    /// creepWindows consecutive windows of creepWindow, with the ratio below creepRatio at the end of
+    /// each (checked at the convergence checks; `ready` must hold too). For a bed whose slopes creep
+    /// slowly while their slipping keeps the ratio above the target. The ratio cap is needed because a
+    /// bed out of balance hardly moves while its contacts rebalance elastically. 0: the ratio only.
+    double creepSpeed = 0.0;
+    double creepWindow = 0.05;
+    double creepRatio = 0.05;
+    int creepWindows = 2;
 };
 
-/// Step until the particle ratio is below ratioTarget (checked every checkInterval steps) or maxTime
-/// passes. `ready` must also hold for the phase to end (the ratio alone can be small while particles
+/// Step until the particle ratio is below ratioTarget (checked every checkInterval steps), or the bed
+/// creeps slower than control.creepSpeed where that is set, or maxTime passes. `ready` must also hold for the phase to end (the ratio alone can be small while particles
 /// still fall or before a plate has arrived); with waitForKineticDecay the kinetic energy must also have
 /// fallen to kineticDecay of its peak in the phase.
 PhaseReport runPhase(core::Simulation& sim, const std::string& name, double ratioTarget, double maxTime,
@@ -90,6 +102,8 @@ public:
     /// end without checkpointsWithin).
     PhaseReport run(core::Simulation& sim, double ratioTarget, double maxTime, const std::function<void()>& everyCheck = {},
                     const std::function<bool()>& ready = {}, bool waitForKineticDecay = true, bool checkpointsWithin = true);
+    /// The creep criterion of the phases run from now on (PhaseControl::creepSpeed; 0: off).
+    void setCreepCriterion(double speed, double window, double ratioCap);
     /// How many phases have begun (done ones included).
     std::size_t begun() const { return names_.size(); }
     /// The report of a phase begun that does not step (placement).

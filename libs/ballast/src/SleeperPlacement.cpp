@@ -72,9 +72,12 @@ void requireRelaxSettings(const RelaxSettings& r) {
 
 
 [[noreturn]] void failToRelax(const RelaxOutcome& outcome, const RelaxSettings& r, const std::string& dictionary) {
+    const std::string creep = r.creepSpeed > 0 ? ", and the bed did not come to rest by creep either (relax.creepSpeed = " +
+                                                     formatNumber(r.creepSpeed) + " m/s)"
+                                               : "";
     throw NumericalError("relax: the unbalanced-force ratio is " + formatNumber(outcome.finalRatio) + " after " +
-                         formatNumber(outcome.simulatedTime) + " s, above the target " + formatNumber(r.ratio) +
-                         "; raise relax.maxTime or relax.ratio in " + dictionary);
+                         formatNumber(outcome.simulatedTime) + " s, above the target " + formatNumber(r.ratio) + creep +
+                         "; raise relax.maxTime, relax.ratio or relax.creepSpeed in " + dictionary);
 }
 
 /// Groups (particles) of the free spheres for which `hit` holds for any member.
@@ -418,6 +421,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     };
     requireRelaxSettings(settings.relax);
     const RelaxSettings& r = settings.relax;
+    chain.setCreepCriterion(r.creepSpeed, r.creepWindow, r.creepRatio);
     const RelaxOutcome relaxed = relaxBed(trimmedAndBonded, r.rigid, r.timeStepSafety, r.ratio, r.maxTime, r.stepFactor, true, chain);
     result.clustersAdded = static_cast<std::size_t>(valueOf(values, "fill.kept", source));
     result.massAdded = valueOf(values, "fill.keptMass", source);
@@ -593,6 +597,7 @@ VoidResult voidSleeper(const core::State& placed, const SleeperRecord& sleeper, 
         removed = clearVoids(state, regions, settings.rule, result);
     }
     const RelaxSettings& r = settings.relax;
+    chain.setCreepCriterion(r.creepSpeed, r.creepWindow, r.creepRatio);
     for (int pass = result.passes + 1; removed > 0; ++pass) {
         if (pass > settings.maxPasses)
             throw NumericalError("voidSleeper: after " + std::to_string(settings.maxPasses) + " relaxations " +

@@ -103,6 +103,22 @@ double Simulation::particleUnbalancedForceRatio() const {
     return unbalanced / static_cast<double>(bodies) / (total / (static_cast<double>(count) + mirrorCount));
 }
 
+Vec3 Simulation::freeMassCentre() const {
+    Vec3 moment = Vec3::Zero();
+    double mass = 0;
+    for (std::size_t s = 0; s < st_.radius.size(); ++s) {
+        if (st_.clump[s] >= 0 || st_.dofs[s] == FixAll) continue;
+        moment += st_.mass[s] * st_.position[s];
+        mass += st_.mass[s];
+    }
+    for (std::size_t c = 0; c < st_.clumpMass.size(); ++c) {
+        if (st_.clumpDofs[c] == FixAll) continue;
+        moment += st_.clumpMass[c] * st_.clumpPosition[c];
+        mass += st_.clumpMass[c];
+    }
+    return mass > 0 ? Vec3(moment / mass) : Vec3(Vec3::Zero());
+}
+
 ContactStatistics Simulation::contactStatistics() const {
     ContactStatistics stats;
     double total = 0;

@@ -54,6 +54,12 @@ struct PackingSettings {
     double relaxDamping = 0.7;
     double relaxRatio = 0.01;
     double relaxMaxTime = 2.0; ///< [s]
+    /// The bed is also at rest when its mass centre sinks slower than this over each of two consecutive
+    /// windows of relaxCreepWindow with the ratio below relaxCreepRatio at the end of each, in the
+    /// settling, unloading and bonded relaxation; 0: the ratio only [m/s]
+    double relaxCreepSpeed = 0.0;
+    double relaxCreepWindow = 0.05; ///< [s]
+    double relaxCreepRatio = 0.05;
 
     int checkInterval = 200; ///< steps between convergence checks
     /// checks between checkpoints within a phase (there is one at the end of each phase too); 0: only those
@@ -71,6 +77,10 @@ struct PhaseReport {
     double wallTime = 0;      ///< [s]
     double finalRatio = 0;
     bool converged = false;
+    /// The sinking speed of the moving bodies' mass centre over the last creep window (NaN: no window
+    /// was measured) [m/s], and whether the phase ended at rest by that creep criterion, not the ratio.
+    double creepSpeed = std::numeric_limits<double>::quiet_NaN();
+    bool atRestByCreep = false;
 };
 
 struct PackingResult {

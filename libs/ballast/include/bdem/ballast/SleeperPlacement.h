@@ -38,6 +38,11 @@ struct RelaxSettings {
     double damping = kUnset;
     double ratio = kUnset;
     double maxTime = kUnset; ///< [s]
+    /// at rest also by creep (PhaseControl::creepSpeed: the mass centre sinking slower than creepSpeed over
+    /// two windows of creepWindow with the ratio below creepRatio); 0: the ratio only [m/s]
+    double creepSpeed = 0.0;
+    double creepWindow = 0.05; ///< [s]
+    double creepRatio = 0.05;
     int checkInterval = 200;
     double kineticDecay = 0.01;
     int threads = 1;

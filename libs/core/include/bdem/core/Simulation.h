@@ -211,6 +211,9 @@ public:
     /// bonded cluster is dominated by its bonds' small internal forces.
     double particleUnbalancedForceRatio() const;
     ContactStatistics contactStatistics() const;
+    /// Mass centre of the bodies that move (free spheres and clumps; held ones left out), unwrapped: how
+    /// far it sinks over a time is the bed's creep, its loss of potential energy over M g.
+    Vec3 freeMassCentre() const;
     /// Number of neighbour-list rebuilds so far.
     std::int64_t neighbourBuilds() const { return st_.neighbourBuilds; }
     /// All candidate pairs (i < j) currently in the neighbour list.

@@ -1,0 +1,124 @@
+// The phases that build a bed end at rest by the ratio or, where it is set, by creep: the mass centre of
+// the moving bodies sinking slower than a speed over consecutive windows while the ratio is below a cap.
+// A phase resumed from a checkpoint in the middle of a creep window ends where the unbroken run does.
+#include "PackingSteps.h"
+#include "SceneHelpers.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+
+using namespace bdem;
+using namespace bdem::ballast;
+
+namespace {
+
+constexpr double kRadius = 0.01;
+
+/// Spheres resting on a floor plane under damped gravity; with `faller`, one more sphere 1 m above the
+/// others that falls freely for the whole phase (it weighs, touches nothing, and sinks ever faster).
+core::Simulation restingRow(bool faller) {
+    core::Simulation sim;
+    sim.setSettings(test::settings(Vec3(0, 0, -9.81), 0.7));
+    const int m = sim.addMaterial(test::material(1e5, 1e5, 0.5));
+    sim.addPlane("floor", Vec3::Zero(), Vec3::UnitZ(), test::wallMaterial(1e5, 1e5, 0.5));
+    for (int k = 0; k < 3; ++k) sim.addSphere(Vec3(4 * kRadius * k, 0, kRadius), kRadius, m);
+    if (faller) sim.addSphere(Vec3(0.5, 0, 1.0), kRadius, m);
+    sim.setTimeStep(0.2 * sim.criticalTimeStep());
+    return sim;
+}
+
+PhaseControl creepControl(double speed, double window, double ratioCap) {
+    PhaseControl control;
+    control.checkInterval = 50;
+    control.progressInterval = 1e9;
+    control.creepSpeed = speed;
+    control.creepWindow = window;
+    control.creepRatio = ratioCap;
+    return control;
+}
+
+// the target 0 is never reached, so only the creep criterion can end these phases
+constexpr double kUnreachableRatio = 0.0;
+
+} // namespace
+
+TEST(PhaseCreepCriterion, ABedAtRestEndsByCreepWhereTheRatioCannotEndIt) {
+    core::Simulation sim = restingRow(false);
+    const PhaseReport report = runPhase(sim, "relax", kUnreachableRatio, 1.0, creepControl(1e-4, 0.01, 0.05), {}, {}, false);
+    EXPECT_TRUE(report.converged);
+    EXPECT_TRUE(report.atRestByCreep);
+    EXPECT_LT(std::abs(report.creepSpeed), 1e-4);
+    // two calm windows at least, and well before the time limit
+    EXPECT_GE(report.simulatedTime, 0.02);
+    EXPECT_LT(report.simulatedTime, 0.5);
+
+    core::Simulation ratioOnly = restingRow(false);
+    const PhaseReport without = runPhase(ratioOnly, "relax", kUnreachableRatio, 0.1, creepControl(0.0, 0.01, 0.05), {}, {}, false);
+    EXPECT_FALSE(without.converged);
+    EXPECT_FALSE(without.atRestByCreep);
+    EXPECT_TRUE(std::isnan(without.creepSpeed)) << "no window is measured with the criterion off";
+    EXPECT_GE(without.simulatedTime, 0.1);
+}
+
+TEST(PhaseCreepCriterion, ASinkingBodyIsNotAtRest) {
+    // the faller's unbalanced force is its weight less its local damping, the resting spheres' nearly
+    // zero, so the ratio stays below the cap of 1: only the speed keeps the phase going
+    core::Simulation sim = restingRow(true);
+    const PhaseReport report = runPhase(sim, "relax", kUnreachableRatio, 0.1, creepControl(1e-4, 0.01, 1.0), {}, {}, false);
+    EXPECT_FALSE(report.converged);
+    // the faller falls at (1 - 0.7) g at least (the local damping takes 0.7 of its weight): after 0.1 s
+    // it moves at about 0.3 m/s, the mass centre of four at a quarter of that
+    EXPECT_GT(report.creepSpeed, 0.03);
+}
+
+TEST(PhaseCreepCriterion, TheRatioCapKeepsABedOutOfBalanceFromRest) {
+    // any speed passes; the ratio with the faller (its unbalanced weight over four bodies, against the
+    // resting spheres' contact forces) decides: a cap below it holds the phase to its time limit
+    core::Simulation probe = restingRow(true);
+    const double ratio = runPhase(probe, "relax", kUnreachableRatio, 0.05, creepControl(0.0, 0.01, 1.0), {}, {}, false).finalRatio;
+    ASSERT_GT(ratio, 0.01);
+    for (const double cap : {0.8 * ratio, 1.25 * ratio}) {
+        core::Simulation sim = restingRow(true);
+        const PhaseReport report = runPhase(sim, "relax", kUnreachableRatio, 0.2, creepControl(1e9, 0.01, cap), {}, {}, false);
+        EXPECT_EQ(report.converged, cap > ratio) << "cap " << cap;
+        EXPECT_EQ(report.atRestByCreep, cap > ratio) << "cap " << cap;
+    }
+}
+
+TEST(PhaseCreepCriterion, AResumedPhaseEndsAtTheSameStepAsTheUnbrokenOne) {
+    // windows of 0.01 s span several checkpoints (one every check of 50 steps), so checkpoint 5 falls
+    // inside a window with its start and height to carry over
+    const PhaseControl base = creepControl(1e-4, 0.01, 0.05);
+    std::optional<core::State> savedState;
+    std::optional<PhaseResume> savedWhere;
+    int count = 0;
+    PhaseControl unbroken = base;
+    unbroken.checkpointEvery = 1;
+    unbroken.checkpoint = [&](core::Simulation& running, const PhaseResume& where) {
+        const core::State saved = running.saveState();
+        if (++count == 5) {
+            savedState = saved;
+            savedWhere = where;
+        }
+        running.loadState(saved); // as the chain does, so that both paths reload there
+    };
+    core::Simulation first = restingRow(false);
+    const PhaseReport whole = runPhase(first, "relax", kUnreachableRatio, 1.0, unbroken, {}, {}, false);
+    ASSERT_TRUE(whole.atRestByCreep);
+    ASSERT_TRUE(savedState && savedWhere);
+    ASSERT_GT(savedState->time - savedWhere->creepWindowStart, 0.0) << "checkpoint 5 is not inside a window";
+
+    PhaseControl resumed = base;
+    resumed.checkpointEvery = 1;
+    resumed.checkpoint = [](core::Simulation& running, const PhaseResume&) { running.loadState(running.saveState()); };
+    resumed.resume = &*savedWhere;
+    core::Simulation second;
+    second.loadState(*savedState);
+    const PhaseReport again = runPhase(second, "relax", kUnreachableRatio, 1.0, resumed, {}, {}, false);
+    EXPECT_TRUE(again.atRestByCreep);
+    EXPECT_EQ(again.steps, whole.steps);
+    EXPECT_EQ(again.creepSpeed, whole.creepSpeed);
+    EXPECT_EQ(second.positions(), first.positions());
+}
