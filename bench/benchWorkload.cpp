@@ -1,7 +1,7 @@
 // benchWorkload: the shared peer benchmark (../shared/bench/peers/WORKLOAD.md) on the BallastDEM engine.
 //
 // Usage: benchWorkload [-input FILE] [-box LX LY LZ] [-threads N] [-steps N] [-relax N] [-energy 0|1]
-//                      [-spectral 0|1]
+//                      [-spectral 0|1] [-vector 0|1]
 //
 // A settled bed of equal spheres, linear contact kn = kt = 1e8 N/m per contact, friction 0.5, normal
 // dashpot for restitution 0.5, six flat walls with the same law, gravity, dt = 1e-6 s, skin 0.002 m.
@@ -32,12 +32,13 @@ struct Options {
     long relax = 0;
     bool energy = false;
     bool spectral = true; ///< after the timed steps, what the spectral step estimate costs
+    bool vector = true;   ///< the pair law on vector lanes (0: one pair at a time, the same bits)
 };
 
 [[noreturn]] void usage(const std::string& problem) {
     std::cerr << "benchWorkload: " << problem
               << "\nusage: benchWorkload [-input FILE] [-box LX LY LZ] [-threads N] [-steps N] [-relax N] "
-                 "[-energy 0|1] [-spectral 0|1]\n";
+                 "[-energy 0|1] [-spectral 0|1] [-vector 0|1]\n";
     std::exit(1);
 }
 
@@ -58,6 +59,7 @@ Options parse(int argc, char** argv) {
             else if (a == "-relax") o.relax = std::stol(next());
             else if (a == "-energy") o.energy = std::stoi(next()) != 0;
             else if (a == "-spectral") o.spectral = std::stoi(next()) != 0;
+            else if (a == "-vector") o.vector = std::stoi(next()) != 0;
             else if (a == "-help" || a == "--help") usage("help");
             else usage("unknown option " + a);
         } catch (const std::logic_error&) {
@@ -87,6 +89,7 @@ int main(int argc, char** argv) {
         settings.threads = opt.threads;
         settings.trackEnergy = opt.energy;
         sim.setSettings(settings);
+        sim.setVectorKernel(opt.vector);
 
         bdem::core::Material grain;
         grain.name = "benchSphere";
@@ -123,8 +126,8 @@ int main(int argc, char** argv) {
         }
         sim.setTimeStep(1e-6);
         const double critical = sim.criticalTimeStep();
-        std::printf("spheres %zu, threads %d, steps %ld (relax %ld), energy ledger %s\n", sim.sphereCount(),
-                    opt.threads, opt.steps, opt.relax, opt.energy ? "on" : "off");
+        std::printf("spheres %zu, threads %d, steps %ld (relax %ld), energy ledger %s, pair law %s\n", sim.sphereCount(),
+                    opt.threads, opt.steps, opt.relax, opt.energy ? "on" : "off", opt.vector ? "on vector lanes" : "one pair at a time");
         std::printf("time step %.3g s = %.2f of the critical step %.3g s\n", sim.timeStep(),
                     sim.timeStep() / critical, critical);
         if (opt.relax > 0) sim.step(opt.relax);

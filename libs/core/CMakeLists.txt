@@ -20,6 +20,9 @@ bdem_set_warnings(bdem_core)
 bdem_precompile(bdem_core)
 # sqrt without errno lets the compiler inline it; results are unchanged (IEEE sqrt).
 target_compile_options(bdem_core PRIVATE -fno-math-errno)
+# The vector pair law (src/LawLanes.h) passes AVX packs only between inlined helpers, so the warning
+# that their calling convention differs with and without AVX does not apply.
+set_source_files_properties(src/Step.cpp PROPERTIES COMPILE_OPTIONS -Wno-psabi)
 # The step loop is the hot path: let the compiler use the host's vector units only when asked, so that
 # binaries stay portable by default.
 option(BDEM_NATIVE "Compile the engine for the build machine's CPU (-march=native)" OFF)

@@ -2,6 +2,7 @@
 // a fixed order, central-difference integration, clumps, walls. See Simulation.h for the determinism
 // argument.
 #include "Geometry.h"
+#include "LawLanes.h"
 #include "bdem/base/Error.h"
 #include "bdem/base/Progress.h"
 #include "bdem/core/ContactForces.h"
@@ -28,6 +29,16 @@ namespace {
 struct EnergyTally {
     double friction = 0, dashpot = 0, bondBreak = 0;
 };
+
+// The vector kernel works through a thread's rows in chunks of about this many candidate pairs: enough
+// to fill the lanes, few enough that a chunk's lanes stay in the first-level cache.
+constexpr int kChunkCandidates = 96;
+// Per thread, reused from step to step: OpenMP keeps its threads, so the buffers are allocated once.
+struct LaneScratch {
+    lanes::Block block;
+    std::vector<std::int32_t> lanePair, laneRow; ///< per lane: its pair and the pair's row
+};
+thread_local LaneScratch laneScratch;
 
 /// An unbonded contact from the law's parts: shear increment, Coulomb cap, dashpots. `shear` is the
 /// stored spring force (updated), `shearTotal` the shear force with the dashpot; returns the force on i.
@@ -68,116 +79,133 @@ void Simulation::computePairForces() {
     const double* pairShift = pairShift_.empty() ? nullptr : pairShift_.data();
     // a unit vector, not an index: indexing d by a runtime axis would keep it out of registers
     const Vec3 periodicUnit = st_.settings.periodic() ? Vec3(Vec3::Unit(st_.settings.periodicAxis)) : Vec3(Vec3::Zero());
+    const bool vectorLaw = vectorKernel_;
 
 #pragma omp parallel num_threads(threads)
     {
         const int t = omp_get_thread_num();
         OverlapAlarm alarm;
-        const auto [rowBegin, rowEnd] = rowsOf(forceSplit_, t, omp_get_num_threads());
-        for (std::size_t i = rowBegin; i < rowEnd; ++i) {
-            const Vec3 xi = st_.position[i], vi = st_.velocity[i], wi = st_.spin[i];
-            const double ri = st_.radius[i];
-            const double rootMi = kDashpot ? std::sqrt(st_.mass[i]) : 0.0;
-            const ContactLaw* lawRow = &pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount];
-            Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+        // one sphere's row: its own motion, and what its pairs and walls add up to in pair order
+        struct Row {
+            std::size_t i;
+            Vec3 xi, vi, wi;
+            double ri, rootMi;
+            const ContactLaw* lawRow;
+            Vec3 fi, ti;
             EnergyTally tally;
-            for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
-                const std::int32_t j = st_.pairJ[p];
-                Vec3 d = st_.position[j] - xi;
-                if (pairShift) d -= pairShift[p] * periodicUnit;
-                const double dist2 = d.squaredNorm();
-                const double rj = st_.radius[j];
-                const double reach = ri + rj;
-                Vec3& shear = st_.pairShear[p];
-                std::int32_t& bondIndex = st_.pairBond[p];
-                std::int32_t& touching = st_.pairTouching[p];
-                const bool bonded = kBonds && bondIndex >= 0;
-                // the contact opened (or stays open): its shear spring lets go of what it held
-                const auto open = [&] {
-                    touching = 0;
-                    shear.setZero();
-                    st_.pairForce[p].setZero();
-                    st_.pairTorqueJ[p].setZero();
-                };
-                if (!bonded && dist2 >= reach * reach) {
-                    if (touching) {
-                        if constexpr (kEnergy) tally.friction += contact::shearSpringEnergy(shear, lawRow[st_.material[j]].ks);
-                        open();
-                    }
-                    continue;
+        };
+        const auto beginRow = [&](std::size_t i) {
+            return Row{i,
+                       st_.position[i],
+                       st_.velocity[i],
+                       st_.spin[i],
+                       st_.radius[i],
+                       kDashpot ? std::sqrt(st_.mass[i]) : 0.0,
+                       &pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount],
+                       Vec3::Zero(),
+                       Vec3::Zero(),
+                       EnergyTally{}};
+        };
+        // Pair p of the row by the scalar law: every pair without the vector law, and with it the pairs
+        // it leaves out (a contact that opens, a bond that breaks).
+        const auto scalarPair = [&](Row& row, int p) {
+            const std::int32_t j = st_.pairJ[p];
+            Vec3 d = st_.position[j] - row.xi;
+            if (pairShift) d -= pairShift[p] * periodicUnit;
+            const double dist2 = d.squaredNorm();
+            const double rj = st_.radius[j];
+            const double reach = row.ri + rj;
+            Vec3& shear = st_.pairShear[p];
+            std::int32_t& bondIndex = st_.pairBond[p];
+            std::int32_t& touching = st_.pairTouching[p];
+            const bool bonded = kBonds && bondIndex >= 0;
+            // the contact opened (or stays open): its shear spring lets go of what it held
+            const auto open = [&] {
+                touching = 0;
+                shear.setZero();
+                st_.pairForce[p].setZero();
+                st_.pairTorqueJ[p].setZero();
+            };
+            if (!bonded && dist2 >= reach * reach) {
+                if (touching) {
+                    if constexpr (kEnergy) row.tally.friction += contact::shearSpringEnergy(shear, row.lawRow[st_.material[j]].ks);
+                    open();
                 }
-                touching = 1;
-                const double dist = std::sqrt(dist2);
-                const Vec3 nrm = d * (1.0 / dist);
-                const double overlap = reach - dist;
-                if (overlap > maxOverlap * std::min(ri, rj) && overlap / std::min(ri, rj) > alarm.ratio)
-                    alarm = OverlapAlarm{static_cast<int>(i), j, overlap / std::min(ri, rj)};
-                const double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
-                const Vec3 vRel = (st_.velocity[j] - st_.spin[j].cross(aj * nrm)) - (vi + wi.cross(ai * nrm));
-                const double spin = 0.5 * (wi + st_.spin[j]).dot(nrm);
-                const ContactLaw& law = lawRow[st_.material[j]];
-                Vec3 f, shearTotal;
-                if (!bonded) {
-                    f = slidingContact<kDashpot, kEnergy>(nrm, overlap, vRel, spin, law, st_.pairRootEffectiveMass[p], dt,
-                                                          shear, shearTotal, tally);
-                } else {
-                    // Contact bond: no slip, carries tension, breaks in tension or shear.
-                    const double vn = vRel.dot(nrm);
-                    const Vec3 vt = vRel - vn * nrm;
-                    contact::rotateShearIntoPlane(shear, nrm, spin, dt);
-                    contact::addShearIncrement(shear, law.ks, dt, vt);
-                    double normal = contact::normalSpring(law.kn, overlap);
-                    Bond& bond = st_.bonds[bondIndex];
-                    const double shearMagnitude = shear.norm();
-                    const contact::BondFate fate = contact::bondFate(normal, shearMagnitude, bond.strength);
-                    if (fate != contact::BondFate::Holds) {
-                        BondBreak record;
-                        record.time = st_.time;
-                        record.step = st_.steps;
-                        record.bond = bondIndex;
-                        record.sphereI = static_cast<std::int32_t>(i);
-                        record.sphereJ = j;
-                        record.group = st_.group[i];
-                        record.mode = fate == contact::BondFate::BreaksInTension ? BondState::BrokenTension
-                                                                                 : BondState::BrokenShear;
-                        record.position = xi + ai * nrm;
-                        record.normalForce = normal;
-                        record.shearForce = shearMagnitude;
-                        threadBreaks[t].push_back(record);
-                        bond.state = record.mode;
-                        bondIndex = -1;
-                        if (fate == contact::BondFate::BreaksInTension || overlap <= 0) {
-                            if constexpr (kEnergy)
-                                tally.bondBreak +=
-                                    contact::normalSpringEnergy(law.kn, overlap) + contact::shearSpringEnergy(shear, law.ks);
-                            open();
-                            continue;
-                        }
-                        // Broken in shear while in compression: from now on an ordinary frictional contact,
-                        // and the spring energy above the Coulomb limit is released with the bond.
-                        const double limit = law.mu * normal;
-                        const double before = contact::coulombCap(shear, limit);
-                        if constexpr (kEnergy)
-                            if (before >= 0 && law.ks > 0) tally.bondBreak += 0.5 * (before * before - limit * limit) / law.ks;
-                    }
-                    shearTotal = shear;
-                    if constexpr (kDashpot) {
-                        const contact::Viscous viscous = contact::dashpots(law, st_.pairRootEffectiveMass[p], vn, vt);
-                        normal -= viscous.normal;
-                        shearTotal += viscous.shear;
-                        if constexpr (kEnergy) tally.dashpot += viscous.power * dt;
-                    }
-                    f = contact::contactForce(normal, shearTotal, nrm);
-                }
-                const Vec3 moment = nrm.cross(shearTotal);
-                fi += f;
-                contact::addScaled(ti, ai, moment);
-                st_.pairForce[p] = f;
-                st_.pairTorqueJ[p] = aj * moment;
+                return;
             }
+            touching = 1;
+            const double dist = std::sqrt(dist2);
+            const Vec3 nrm = d * (1.0 / dist);
+            const double overlap = reach - dist;
+            if (overlap > maxOverlap * std::min(row.ri, rj) && overlap / std::min(row.ri, rj) > alarm.ratio)
+                alarm = OverlapAlarm{static_cast<int>(row.i), j, overlap / std::min(row.ri, rj)};
+            const double ai = row.ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
+            const Vec3 vRel = (st_.velocity[j] - st_.spin[j].cross(aj * nrm)) - (row.vi + row.wi.cross(ai * nrm));
+            const double spin = 0.5 * (row.wi + st_.spin[j]).dot(nrm);
+            const ContactLaw& law = row.lawRow[st_.material[j]];
+            Vec3 f, shearTotal;
+            if (!bonded) {
+                f = slidingContact<kDashpot, kEnergy>(nrm, overlap, vRel, spin, law, st_.pairRootEffectiveMass[p], dt,
+                                                      shear, shearTotal, row.tally);
+            } else {
+                // Contact bond: no slip, carries tension, breaks in tension or shear.
+                const double vn = vRel.dot(nrm);
+                const Vec3 vt = vRel - vn * nrm;
+                contact::rotateShearIntoPlane(shear, nrm, spin, dt);
+                contact::addShearIncrement(shear, law.ks, dt, vt);
+                double normal = contact::normalSpring(law.kn, overlap);
+                Bond& bond = st_.bonds[bondIndex];
+                const double shearMagnitude = shear.norm();
+                const contact::BondFate fate = contact::bondFate(normal, shearMagnitude, bond.strength);
+                if (fate != contact::BondFate::Holds) {
+                    BondBreak record;
+                    record.time = st_.time;
+                    record.step = st_.steps;
+                    record.bond = bondIndex;
+                    record.sphereI = static_cast<std::int32_t>(row.i);
+                    record.sphereJ = j;
+                    record.group = st_.group[row.i];
+                    record.mode = fate == contact::BondFate::BreaksInTension ? BondState::BrokenTension
+                                                                             : BondState::BrokenShear;
+                    record.position = row.xi + ai * nrm;
+                    record.normalForce = normal;
+                    record.shearForce = shearMagnitude;
+                    threadBreaks[t].push_back(record);
+                    bond.state = record.mode;
+                    bondIndex = -1;
+                    if (fate == contact::BondFate::BreaksInTension || overlap <= 0) {
+                        if constexpr (kEnergy)
+                            row.tally.bondBreak +=
+                                contact::normalSpringEnergy(law.kn, overlap) + contact::shearSpringEnergy(shear, law.ks);
+                        open();
+                        return;
+                    }
+                    // Broken in shear while in compression: from now on an ordinary frictional contact,
+                    // and the spring energy above the Coulomb limit is released with the bond.
+                    const double limit = law.mu * normal;
+                    const double before = contact::coulombCap(shear, limit);
+                    if constexpr (kEnergy)
+                        if (before >= 0 && law.ks > 0) row.tally.bondBreak += 0.5 * (before * before - limit * limit) / law.ks;
+                }
+                shearTotal = shear;
+                if constexpr (kDashpot) {
+                    const contact::Viscous viscous = contact::dashpots(law, st_.pairRootEffectiveMass[p], vn, vt);
+                    normal -= viscous.normal;
+                    shearTotal += viscous.shear;
+                    if constexpr (kEnergy) row.tally.dashpot += viscous.power * dt;
+                }
+                f = contact::contactForce(normal, shearTotal, nrm);
+            }
+            const Vec3 moment = nrm.cross(shearTotal);
+            row.fi += f;
+            contact::addScaled(row.ti, ai, moment);
+            st_.pairForce[p] = f;
+            st_.pairTorqueJ[p] = aj * moment;
+        };
+        const auto endRow = [&](Row& row) {
             // walls: the wall is body j with infinite mass
-            const Vec3 xiWall = wallSidePosition(i, xi);
-            for (int k = st_.wallStart[i]; k < st_.wallStart[i + 1]; ++k) {
+            const Vec3 xiWall = wallSidePosition(row.i, row.xi);
+            for (int k = st_.wallStart[row.i]; k < st_.wallStart[row.i + 1]; ++k) {
                 const std::int32_t contactWall = st_.wallContactWall[k];
                 Vec3& contactShear = st_.wallContactShear[k];
                 Vec3& contactForce = st_.wallContactForce[k];
@@ -185,9 +213,9 @@ void Simulation::computePairForces() {
                 const detail::WallGeometry geometry = detail::wallContactGeometry(wall, st_.wallContactFacet[k], xiWall);
                 const Vec3 nrm = geometry.normal;
                 const double dist = geometry.distance;
-                const double overlap = ri - dist;
-                const ContactLaw& law = wallLaw_[static_cast<std::size_t>(contactWall) * materialCount + st_.material[i]];
-                const int shadow = overlap > 0 && wall.kind == WallKind::Mesh ? meshRowShadow(i, k, xiWall) : -1;
+                const double overlap = row.ri - dist;
+                const ContactLaw& law = wallLaw_[static_cast<std::size_t>(contactWall) * materialCount + st_.material[row.i]];
+                const int shadow = overlap > 0 && wall.kind == WallKind::Mesh ? meshRowShadow(row.i, k, xiWall) : -1;
                 if (shadow >= 0 && st_.wallContactShear[shadow].squaredNorm() == 0) {
                     // the sphere has moved on to a neighbouring facet: its shear history goes with it
                     st_.wallContactShear[shadow] = contactShear;
@@ -196,35 +224,158 @@ void Simulation::computePairForces() {
                     continue;
                 }
                 if (overlap <= 0 || shadow >= 0) {
-                    if constexpr (kEnergy) tally.friction += contact::shearSpringEnergy(contactShear, law.ks);
+                    if constexpr (kEnergy) row.tally.friction += contact::shearSpringEnergy(contactShear, law.ks);
                     contactShear.setZero();
                     contactForce.setZero();
                     continue;
                 }
                 if (wall.kind == WallKind::Mesh && contactShear.squaredNorm() == 0)
                     // a row after this one may hold the history of the facet the sphere has just left
-                    for (int o = k + 1; o < st_.wallStart[i + 1] && st_.wallContactWall[o] == contactWall; ++o)
-                        if (st_.wallContactShear[o].squaredNorm() > 0 && meshRowShadow(i, o, xiWall) == k) {
+                    for (int o = k + 1; o < st_.wallStart[row.i + 1] && st_.wallContactWall[o] == contactWall; ++o)
+                        if (st_.wallContactShear[o].squaredNorm() > 0 && meshRowShadow(row.i, o, xiWall) == k) {
                             contactShear = st_.wallContactShear[o];
                             st_.wallContactShear[o].setZero();
                             break;
                         }
-                if (overlap > maxOverlap * ri && overlap / ri > alarm.ratio)
-                    alarm = OverlapAlarm{static_cast<int>(i), -(contactWall + 1), overlap / ri};
-                const Vec3 vRel = wall.velocity - (vi + wi.cross(dist * nrm));
+                if (overlap > maxOverlap * row.ri && overlap / row.ri > alarm.ratio)
+                    alarm = OverlapAlarm{static_cast<int>(row.i), -(contactWall + 1), overlap / row.ri};
+                const Vec3 vRel = wall.velocity - (row.vi + row.wi.cross(dist * nrm));
                 Vec3 shearTotal;
-                const Vec3 f = slidingContact<kDashpot, kEnergy>(nrm, overlap, vRel, 0.0, law, rootMi, dt,
-                                                                    contactShear, shearTotal, tally);
-                fi += f;
-                contact::addScaled(ti, dist, nrm.cross(shearTotal));
+                const Vec3 f = slidingContact<kDashpot, kEnergy>(nrm, overlap, vRel, 0.0, law, row.rootMi, dt,
+                                                                    contactShear, shearTotal, row.tally);
+                row.fi += f;
+                contact::addScaled(row.ti, dist, nrm.cross(shearTotal));
                 contactForce = f;
             }
-            st_.force[i] = fi;
-            st_.torque[i] = ti;
+            st_.force[row.i] = row.fi;
+            st_.torque[row.i] = row.ti;
             if constexpr (kEnergy) {
-                st_.accFriction[i] += tally.friction;
-                st_.accDashpot[i] += tally.dashpot;
-                st_.accBondBreak[i] += tally.bondBreak;
+                st_.accFriction[row.i] += row.tally.friction;
+                st_.accDashpot[row.i] += row.tally.dashpot;
+                st_.accBondBreak[row.i] += row.tally.bondBreak;
+            }
+        };
+
+        const auto [rowBegin, rowEnd] = rowsOf(forceSplit_, t, omp_get_num_threads());
+        if (!vectorLaw) {
+            for (std::size_t i = rowBegin; i < rowEnd; ++i) {
+                Row row = beginRow(i);
+                for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) scalarPair(row, p);
+                endRow(row);
+            }
+        } else {
+            LaneScratch& scratch = laneScratch;
+            for (std::size_t chunkBegin = rowBegin; chunkBegin < rowEnd;) {
+                // a chunk of whole rows, of about kChunkCandidates candidate pairs
+                const int firstPair = st_.pairStart[chunkBegin];
+                std::size_t chunkEnd = chunkBegin + 1;
+                while (chunkEnd < rowEnd && st_.pairStart[chunkEnd + 1] - firstPair <= kChunkCandidates) ++chunkEnd;
+                const std::size_t candidates = static_cast<std::size_t>(st_.pairStart[chunkEnd] - firstPair);
+                scratch.block.reserve(candidates + lanes::kWidth);
+                scratch.lanePair.resize(candidates + lanes::kWidth);
+                scratch.laneRow.resize(candidates + lanes::kWidth);
+                // 1. a lane for each candidate that touches, is bonded or touched until now, chosen without
+                // a branch (whether a candidate touches is a coin toss to the branch predictor)
+                std::size_t used = 0;
+                for (std::size_t i = chunkBegin; i < chunkEnd; ++i) {
+                    const Vec3 xi = st_.position[i];
+                    const double ri = st_.radius[i];
+                    for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
+                        const std::int32_t j = st_.pairJ[p];
+                        Vec3 d = st_.position[j] - xi;
+                        if (pairShift) d -= pairShift[p] * periodicUnit;
+                        const double reach = ri + st_.radius[j];
+                        const bool bonded = kBonds && st_.pairBond[p] >= 0;
+                        scratch.lanePair[used] = p;
+                        scratch.laneRow[used] = static_cast<std::int32_t>(i);
+                        used += static_cast<std::size_t>(bonded | (d.squaredNorm() < reach * reach) | (st_.pairTouching[p] != 0));
+                    }
+                }
+                // 2. the lanes' inputs, exactly as the scalar law reads them
+                for (std::size_t k = 0; k < used; ++k) {
+                    const int p = scratch.lanePair[k];
+                    const std::size_t i = static_cast<std::size_t>(scratch.laneRow[k]);
+                    const std::int32_t j = st_.pairJ[p];
+                    Vec3 d = st_.position[j] - st_.position[i];
+                    if (pairShift) d -= pairShift[p] * periodicUnit;
+                    const Vec3 vi = st_.velocity[i], wi = st_.spin[i], vj = st_.velocity[j], wj = st_.spin[j];
+                    const Vec3 shear = st_.pairShear[p];
+                    const ContactLaw& law = pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount + st_.material[j]];
+                    double* const lane = scratch.block.lane(k);
+                    const auto put = [lane](lanes::Field f, double value) { lane[f * lanes::kWidth] = value; };
+                    using namespace lanes;
+                    put(Dx, d.x()), put(Dy, d.y()), put(Dz, d.z()), put(Dist2, d.squaredNorm());
+                    put(Ri, st_.radius[i]), put(Rj, st_.radius[j]);
+                    put(Vix, vi.x()), put(Viy, vi.y()), put(Viz, vi.z());
+                    put(Wix, wi.x()), put(Wiy, wi.y()), put(Wiz, wi.z());
+                    put(Vjx, vj.x()), put(Vjy, vj.y()), put(Vjz, vj.z());
+                    put(Wjx, wj.x()), put(Wjy, wj.y()), put(Wjz, wj.z());
+                    put(Sx, shear.x()), put(Sy, shear.y()), put(Sz, shear.z());
+                    put(Kn, law.kn), put(Ks, law.ks), put(Mu, law.mu);
+                    if constexpr (kDashpot) {
+                        put(DashpotNormal, law.dashpotNormal), put(DashpotShear, law.dashpotShear);
+                        put(RootEffectiveMass, st_.pairRootEffectiveMass[p]);
+                    }
+                    if constexpr (kBonds) put(Bonded, st_.pairBond[p] >= 0 ? 1.0 : 0.0);
+                }
+                // the last pack is filled up with copies of the first lane, whose results nobody reads
+                const std::size_t packed = (used + lanes::kWidth - 1) / lanes::kWidth * lanes::kWidth;
+                for (std::size_t k = used; k < packed; ++k)
+                    for (int f = 0; f < lanes::FieldCount; ++f) scratch.block.lane(k)[f * lanes::kWidth] = scratch.block.lane(0)[f * lanes::kWidth];
+                // 3. the law on all lanes at once
+                lanes::lawOnLanes<kDashpot, kEnergy, kBonds>(scratch.block, packed, dt, avx2Kernel_);
+                // 4. each row takes its lanes' results in pair order, as the scalar kernel adds them; the
+                // lanes of a contact that opens or a bond that breaks go to the scalar law instead
+                std::size_t next = chunkBegin;
+                Row row = beginRow(next);
+                for (std::size_t k = 0; k < used; ++k) {
+                    const std::size_t i = static_cast<std::size_t>(scratch.laneRow[k]);
+                    while (next < i) {
+                        endRow(row);
+                        row = beginRow(++next);
+                    }
+                    const int p = scratch.lanePair[k];
+                    const std::int32_t j = st_.pairJ[p];
+                    const double* const lane = scratch.block.lane(k);
+                    const auto get = [lane](lanes::Field f) { return lane[f * lanes::kWidth]; };
+                    using namespace lanes;
+                    const double reach = row.ri + st_.radius[j];
+                    const bool bonded = kBonds && st_.pairBond[p] >= 0;
+                    if (!bonded && !(get(Dist2) < reach * reach)) {
+                        scalarPair(row, p);
+                        continue;
+                    }
+                    if constexpr (kBonds) {
+                        // a bond that breaks this step: the scalar law records it from the state as it was
+                        if (bonded && contact::bondFate(get(Normal), get(ShearMagnitude), st_.bonds[st_.pairBond[p]].strength) !=
+                                          contact::BondFate::Holds) {
+                            scalarPair(row, p);
+                            continue;
+                        }
+                    }
+                    const double overlap = get(Overlap), smaller = std::min(row.ri, st_.radius[j]);
+                    if (overlap > maxOverlap * smaller && overlap / smaller > alarm.ratio)
+                        alarm = OverlapAlarm{static_cast<int>(i), j, overlap / smaller};
+                    st_.pairTouching[p] = 1;
+                    st_.pairShear[p] = Vec3(get(Sx), get(Sy), get(Sz));
+                    const Vec3 f(get(Fx), get(Fy), get(Fz));
+                    st_.pairForce[p] = f;
+                    st_.pairTorqueJ[p] = Vec3(get(TjX), get(TjY), get(TjZ));
+                    row.fi += f;
+                    row.ti[0] += get(TiX);
+                    row.ti[1] += get(TiY);
+                    row.ti[2] += get(TiZ);
+                    if constexpr (kEnergy) {
+                        if (get(Capped) != 0) row.tally.friction += get(SlipWork);
+                        if constexpr (kDashpot) row.tally.dashpot += get(DashpotWork);
+                    }
+                }
+                endRow(row);
+                while (++next < chunkEnd) {
+                    row = beginRow(next);
+                    endRow(row);
+                }
+                chunkBegin = chunkEnd;
             }
         }
         alarms_[t] = alarm;

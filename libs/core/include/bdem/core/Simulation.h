@@ -69,6 +69,13 @@ public:
     /// Replace the settings; throws InputError for out-of-range values.
     void setSettings(const Settings& settings);
     const Settings& settings() const { return st_.settings; }
+    /// The pair law on four pairs at a time (default) or on one, and with AVX2 where the processor has
+    /// it (default) or on the baseline's vectors: the same bits every way (tests/physics/VectorKernelTest.cpp);
+    /// the switches are for that test and for benchmarks.
+    void setVectorKernel(bool on, bool allowAvx2 = true) {
+        vectorKernel_ = on;
+        avx2Kernel_ = allowAvx2;
+    }
 
     /// Register a sphere material; returns its index.
     int addMaterial(const Material& material);
@@ -312,6 +319,7 @@ private:
     // Everything that a saved state must hold (State.h declares it); the rest below is derived.
     State st_;
     bool ready_ = false;
+    bool vectorKernel_ = true, avx2Kernel_ = true;
     bool lawsDirty_ = true;
     bool anyDashpot_ = false;
     bool bodiesInvalid_ = false;
