@@ -108,15 +108,23 @@ void addRelaxationKeys(Schema& s) {
         .real("relax.ratio", 0.01, positive(), "equilibrium: mean unbalanced force / mean contact force below this [-]")
         .real("relax.maxTime", 2.0, positive(),
               "longest simulated relaxation; ending it neither at the ratio nor at rest by creep is an error [s]")
-        .real("relax.creepSpeed", defaults.creepSpeed, nonNegative(),
-              "at rest also when the mass centre of the moving bodies sinks slower than this over each of two "
-              "consecutive windows of relax.creepWindow with the ratio below relax.creepRatio (a bed whose "
-              "slopes creep never reaches the ratio; doc/case.md, packBed); 0: the ratio only [m/s]")
-        .real("relax.creepWindow", defaults.creepWindow, positive(), "the window over which the creep is measured [s]")
-        .real("relax.creepRatio", defaults.creepRatio, positive(),
-              "at rest by creep only below this unbalanced-force ratio: a bed out of balance hardly sinks while "
-              "its contacts rebalance elastically [-]")
         .real("report.supportBin", 0.1, positive(), "bin width along the sleeper for the base support [m]");
+    addCreepKeys(s, {defaults.creepSpeed, defaults.creepWindow, defaults.creepRatio});
+}
+
+void addCreepKeys(Schema& s, const CreepKeys& defaults) {
+    s.real("relax.creepSpeed", defaults.speed, nonNegative(),
+           "at rest also when the mass centre of the moving bodies sinks slower than this over each of two "
+           "consecutive windows of relax.creepWindow with the ratio below relax.creepRatio (a bed whose "
+           "slopes creep never reaches the ratio; doc/case.md, packBed); 0: the ratio only [m/s]")
+        .real("relax.creepWindow", defaults.window, positive(), "the window over which the creep is measured [s]")
+        .real("relax.creepRatio", defaults.ratio, positive(),
+              "at rest by creep only below this unbalanced-force ratio: a bed out of balance hardly sinks while "
+              "its contacts rebalance elastically [-]");
+}
+
+CreepKeys readCreep(const Dictionary& d) {
+    return {d.real("relax.creepSpeed"), d.real("relax.creepWindow"), d.real("relax.creepRatio")};
 }
 
 ballast::RelaxSettings readRelaxation(const Dictionary& d, int threads, double progressInterval) {
@@ -129,9 +137,10 @@ ballast::RelaxSettings readRelaxation(const Dictionary& d, int threads, double p
     r.damping = d.real("relax.damping");
     r.ratio = d.real("relax.ratio");
     r.maxTime = d.real("relax.maxTime");
-    r.creepSpeed = d.real("relax.creepSpeed");
-    r.creepWindow = d.real("relax.creepWindow");
-    r.creepRatio = d.real("relax.creepRatio");
+    const CreepKeys creep = readCreep(d);
+    r.creepSpeed = creep.speed;
+    r.creepWindow = creep.window;
+    r.creepRatio = creep.ratio;
     r.threads = threads;
     r.progressInterval = progressInterval;
     return r;

@@ -53,20 +53,12 @@ const config::Schema& packBedDict() {
                   "equilibrium: mean unbalanced force / mean contact force below this [-]")
             .real("relax.maxTime", defaults.relaxMaxTime, positive(),
                   "longest simulated relaxation; ending it neither at the ratio nor at rest by creep is an error [s]")
-            .real("relax.creepSpeed", defaults.relaxCreepSpeed, nonNegative(),
-                  "at rest also when the bed's mass centre sinks slower than this over each of two consecutive "
-                  "windows of relax.creepWindow with the ratio below relax.creepRatio (settling, unloading and the "
-                  "bonded relaxation; a bed whose slopes creep never reaches the ratio, doc/engine.md); 0: the "
-                  "ratio only [m/s]")
-            .real("relax.creepWindow", defaults.relaxCreepWindow, positive(),
-                  "the window over which the creep is measured [s]")
-            .real("relax.creepRatio", defaults.relaxCreepRatio, positive(),
-                  "at rest by creep only below this unbalanced-force ratio: a bed out of balance hardly sinks "
-                  "while its contacts rebalance elastically [-]")
             .integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e7),
                      "convergence checks between checkpoints within a phase, which -resume continues from (there is "
                      "one at the end of every phase too); 0: only those [-]")
             .real("report.profileBin", 0.0, nonNegative(), "bin width of the surface profile; 0: the mean particle size [m]");
+        // settling, unloading and the bonded relaxation
+        apps::addCreepKeys(s, {defaults.relaxCreepSpeed, defaults.relaxCreepWindow, defaults.relaxCreepRatio});
         return s;
     }();
     return schema;
@@ -97,9 +89,10 @@ ballast::PackingSettings readSettings(const config::Dictionary& d, int threads, 
     s.relaxDamping = d.real("relax.damping");
     s.relaxRatio = d.real("relax.ratio");
     s.relaxMaxTime = d.real("relax.maxTime");
-    s.relaxCreepSpeed = d.real("relax.creepSpeed");
-    s.relaxCreepWindow = d.real("relax.creepWindow");
-    s.relaxCreepRatio = d.real("relax.creepRatio");
+    const apps::CreepKeys creep = apps::readCreep(d);
+    s.relaxCreepSpeed = creep.speed;
+    s.relaxCreepWindow = creep.window;
+    s.relaxCreepRatio = creep.ratio;
     s.threads = threads;
     s.progressInterval = progressInterval;
     return s;

@@ -17,6 +17,7 @@ cp -r "$source/constant" "$source/system" "$work/case/"
 for s in generateGradation voidSleeper; do cp -r "$source/stages/$s" "$work/case/stages/"; done
 cd "$work/case" || exit 1
 . "$here/../support/expect.sh"
+. "$here/../support/finiteCsv.sh"
 test=(-set run.preset=test)
 
 # one cycle at 100 Hz from the voided bed, nothing but the tables
@@ -44,12 +45,7 @@ stableOrStopped() {
   out=$("$@" 2>&1)
   code=$?
   if [ "$code" = 0 ]; then
-    # packBed's phases.csv gives a creep speed (column 7) only where the creep criterion measured one,
-    # nan elsewhere on purpose
-    local skip=0
-    [[ "$table" == */phases.csv ]] && skip=7
-    if ! awk -F, -v skip="$skip" 'NR > 1 { for (i = 1; i <= NF; i++) if (i != skip && tolower($i) ~ /^-?(nan|inf)$/) bad = 1 }
-         END { exit bad }' "$table"; then fail "$name: exit 0 but $table holds a non-finite value"; return; fi
+    if csvHasNonFinite "$table"; then fail "$name: exit 0 but $table holds a non-finite value"; return; fi
     local verdict="ok (finite)"
     [ "$residual" != 0 ] && verdict=$(awk -F, -v r="$residual" -v w="$boundary" 'NR > 1 { a = $r < 0 ? -$r : $r; b = $w < 0 ? -$w : $w
       if (a > worst) worst = a; if (b > work) work = b }

@@ -22,6 +22,7 @@ else
   # a case run before (the Release pass, when the sanitizer pass runs it again) would be kept as it is
   BDEM_DIR="$src" "$work/tutorials/$name/Allclean" || { echo "FAIL: $name/Allclean"; exit 1; }
 fi
+. "$src/tests/support/finiteCsv.sh"
 cd "$work/tutorials/$name" || exit 1
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
@@ -69,15 +70,7 @@ fi
 [ -s stages/analyseBreakage/breaks.vtp ] || fail "stages/analyseBreakage/breaks.vtp missing"
 for csv in $(find postProcessing -name '*.csv'); do
   head -1 "$csv" | grep '\[' >/dev/null || fail "$csv header has no units"
-  if [[ "$csv" == */phases.csv ]]; then
-    # a phase without the creep criterion measured no creep window: its creep speed (column 7) is nan on
-    # purpose; nothing else of it may be
-    awk -F, 'NR > 1 { for (i = 1; i <= NF; i++) if (i != 7 && tolower($i) ~ /^-?(nan|inf)$/) bad = 1 } END { exit bad }' "$csv" ||
-      fail "$csv holds a non-finite value"
-  elif tail -n +2 "$csv" | grep -iE '(^|,)(-?nan|-?inf)(,|$)' >/dev/null; then
-    # an empty profile bin or an unsampled core is written as nan on purpose; nothing else may be
-    case "$csv" in */profile.csv|*/summary.csv|*/gradation.csv) ;; *) fail "$csv holds a non-finite value" ;; esac
-  fi
+  csvHasNonFinite "$csv" && fail "$csv holds a non-finite value"
 done
 if command -v gnuplot >/dev/null; then
   for png in generateGradation/gradation.png packBed/profile.png placeSleeper/baseSupport.png voidSleeper/baseSupport.png \
