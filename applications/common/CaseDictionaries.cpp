@@ -43,15 +43,19 @@ const Schema& bedSectionSchema() {
                   "crib surface above the sleeper base: the sleeper's height at its centre [m]")
             .real("section.shoulderStart", defaults.shoulderStart, openRange(0, 50), "|x| where the shoulder heap begins: the sleeper end [m]")
             .real("section.modelLength", defaults.modelLength, openRange(0, 100), "model length along the track: one sleeper spacing [m]")
-            .choice("section.ends", "walls", {"walls", "periodic"},
+            .choice("section.ends", "walls", {"walls", "periodic", "mirror"},
                     "the model's ends along the track: walls, a bay boxed in by two end walls; periodic, the bay "
-                    "repeats every section.modelLength (a track with a sleeper every modelLength). packBed "
-                    "applies it, the later tools run with the bed's")
+                    "repeats every section.modelLength (a track with a sleeper every modelLength); mirror, the same "
+                    "track at half the cost: only the half bay y from modelLength/2 to modelLength, between mirror "
+                    "planes at the sleeper's mid-plane and at mid-crib; pushLateral, which keeps that symmetry, "
+                    "still runs on the whole scene rebuilt from the model. packBed applies it, the later tools run "
+                    "with the bed's")
             .choice("section.symmetry", "none", {"none", "centreline"},
                     "none: the whole cross-section; centreline: only the half x >= 0, with a mirror plane at the "
                     "track centreline x = 0 that stands for the other half (the support cases and the cyclic load "
                     "are symmetric about it); pushLateral, which is not, runs on the whole scene rebuilt from the "
-                    "half. Forces, masses and counts the tools report are the half model's");
+                    "half. Forces, masses and counts the tools report are the model's (a half; a quarter with "
+                    "section.ends = mirror)");
         return s;
     }();
     return schema;
@@ -87,7 +91,8 @@ geometry::BedSectionSize readBedSection(const Dictionary& d) {
     s.cribHeight = d.real("section.cribHeight");
     s.shoulderStart = d.real("section.shoulderStart");
     s.modelLength = d.real("section.modelLength");
-    s.periodicEnds = d.choice<bool>("section.ends", {{"walls", false}, {"periodic", true}});
+    using Ends = geometry::BedSectionSize::Ends;
+    s.ends = d.choice<Ends>("section.ends", {{"walls", Ends::Walls}, {"periodic", Ends::Periodic}, {"mirror", Ends::Mirror}});
     s.mirrorCentreline = d.choice<bool>("section.symmetry", {{"none", false}, {"centreline", true}});
     return s;
 }
@@ -107,9 +112,9 @@ void addRelaxationKeys(Schema& s) {
         .real("relax.damping", 0.7, halfOpen(0, 1), "local damping while relaxing [-]")
         .real("relax.ratio", 0.01, positive(), "equilibrium: mean unbalanced force / mean contact force below this [-]")
         .real("relax.maxTime", 2.0, positive(),
-              "longest simulated relaxation; ending it neither at the ratio nor at rest by creep is an error [s]")
-        .real("report.supportBin", 0.1, positive(), "bin width along the sleeper for the base support [m]");
+              "longest simulated relaxation; ending it neither at the ratio nor at rest by creep is an error [s]");
     addCreepKeys(s, {defaults.creepSpeed, defaults.creepWindow, defaults.creepRatio});
+    s.real("report.supportBin", 0.1, positive(), "bin width along the sleeper for the base support [m]");
 }
 
 void addCreepKeys(Schema& s, const CreepKeys& defaults) {

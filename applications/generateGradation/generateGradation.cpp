@@ -116,10 +116,10 @@ void generate(tool::Context& ctx) {
 
     const double volume = dict.choice<bool>("amount.basis", {{"solidVolume", true}, {"bedSection", false}})
                               ? dict.real("amount.solidVolume")
-                              // a half model (section.symmetry = centreline) is packed on half the width
-                              : (section.size().mirrorCentreline ? 1.0 : 2.0) * section.halfWidthAtFormation() *
-                                    section.size().thickness *
-                                    section.size().modelLength * (1 - dict.real("amount.porosity")) *
+                              // a model cut by mirror planes (section.symmetry, section.ends) is packed on
+                              // its share of the width and length
+                              : section.widthShare() * 2.0 * section.halfWidthAtFormation() * section.size().thickness *
+                                    (section.modelEnd() - section.modelStart()) * (1 - dict.real("amount.porosity")) *
                                     dict.real("amount.overfill");
     Log::instance().line("drawing " + formatNumber(volume) + " m^3 of solid ballast (" +
                          formatNumber(volume * materials.ballast.density) + " kg)");

@@ -52,13 +52,13 @@ const config::Schema& packBedDict() {
             .real("relax.ratio", defaults.relaxRatio, positive(),
                   "equilibrium: mean unbalanced force / mean contact force below this [-]")
             .real("relax.maxTime", defaults.relaxMaxTime, positive(),
-                  "longest simulated relaxation; ending it neither at the ratio nor at rest by creep is an error [s]")
-            .integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e7),
+                  "longest simulated relaxation; ending it neither at the ratio nor at rest by creep is an error [s]");
+        // settling, unloading and the bonded relaxation
+        apps::addCreepKeys(s, {defaults.relaxCreepSpeed, defaults.relaxCreepWindow, defaults.relaxCreepRatio});
+        s.integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e7),
                      "convergence checks between checkpoints within a phase, which -resume continues from (there is "
                      "one at the end of every phase too); 0: only those [-]")
             .real("report.profileBin", 0.0, nonNegative(), "bin width of the surface profile; 0: the mean particle size [m]");
-        // settling, unloading and the bonded relaxation
-        apps::addCreepKeys(s, {defaults.relaxCreepSpeed, defaults.relaxCreepWindow, defaults.relaxCreepRatio});
         return s;
     }();
     return schema;
@@ -152,7 +152,7 @@ void pack(tool::Context& ctx) {
     apps::ChainCheckpoints checkpoints(ctx, "packBed", input);
     const ballast::PackingResult result = ballast::packBed(templates, section, materials, settings, rng, checkpoints.checkpoints());
 
-    const auto measures = ballast::measureBed(result.state, section.base(), section.size().modelLength, sieveSizes,
+    const auto measures = ballast::measureBed(result.state, section.base(), section.modelStart(), section.modelEnd(), sieveSizes,
                                               static_cast<std::uint64_t>(ctx.control().integer("run.seed")));
     const double bin = ctx.dictionary("system/packBedDict").real("report.profileBin");
     const auto profile = ballast::surfaceProfile(result.state, section.base(), bin > 0 ? bin : measures.meanSieveSize);

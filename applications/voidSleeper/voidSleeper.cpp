@@ -86,24 +86,31 @@ std::vector<ballast::VoidRegion> customVoids(tool::Context& ctx, const geometry:
     return regions;
 }
 
-/// A half model (the mirror plane at the track centreline) stands for a scene symmetric about that plane,
-/// so the voids it is given must be too. A region wholly on the model's side stands for itself and its
-/// mirror image; one across the plane must be its own mirror image (judged by its bounding box); one
-/// beyond the plane would remove nothing, one across it unevenly would model another void than the one
-/// asked for: both are refused, naming the region.
+/// A mirrored model (the centreline, section.symmetry; the sleeper's mid-plane, section.ends = mirror)
+/// stands for a scene symmetric about its planes, so the voids it is given must be too. A region wholly on
+/// the model's side of a plane stands for itself and its mirror image; one across the plane must be its
+/// own mirror image (judged by its bounding box); one beyond the plane would remove nothing, one across it
+/// unevenly would model another void than the one asked for: both are refused, naming the region.
 void requireSymmetricAboutTheMirror(const std::vector<ballast::VoidRegion>& regions, const core::Settings& settings) {
-    if (!(settings.mirrorPlanes & 1)) return;
-    const double plane = settings.mirrorLower.x();
-    for (const auto& region : regions) {
-        const double lower = region.solid.lower().x() - plane, upper = region.solid.upper().x() - plane;
-        const double tolerance = 1e-9 * std::max(1.0, upper - lower);
-        if (lower >= -tolerance || std::abs(lower + upper) <= tolerance) continue;
-        const bool mesh = region.name.rfind("box", 0) != 0;
-        throw InputError("system/voidSleeperDict", mesh ? "void.meshes" : "void.boxes",
-                         region.name + " (x from " + formatNumber(lower) + " to " + formatNumber(upper) + " m from the plane)",
-                         "in a half model (section.symmetry = centreline in constant/bedSection) a void on the model's "
-                         "side of the centreline (x >= 0, it stands for its mirror image too) or symmetric about it; an "
-                         "uneven pattern needs the full model (section.symmetry = none)");
+    for (int axis : {0, 1}) {
+        if (!(settings.mirrorPlanes & (1 << axis))) continue;
+        const double plane = settings.mirrorLower[axis];
+        const char* name = axis == 0 ? "x" : "y";
+        for (const auto& region : regions) {
+            const double lower = region.solid.lower()[axis] - plane, upper = region.solid.upper()[axis] - plane;
+            const double tolerance = 1e-9 * std::max(1.0, upper - lower);
+            if (lower >= -tolerance || std::abs(lower + upper) <= tolerance) continue;
+            const bool mesh = region.name.rfind("box", 0) != 0;
+            throw InputError("system/voidSleeperDict", mesh ? "void.meshes" : "void.boxes",
+                             region.name + " (" + name + " from " + formatNumber(lower) + " to " + formatNumber(upper) +
+                                 " m from the plane)",
+                             axis == 0 ? "in a half model (section.symmetry = centreline in constant/bedSection) a void on the "
+                                         "model's side of the centreline (x >= 0, it stands for its mirror image too) or "
+                                         "symmetric about it; an uneven pattern needs the full model (section.symmetry = none)"
+                                       : "with mirror ends (section.ends = mirror in constant/bedSection) a void on the "
+                                         "model's side of the sleeper's mid-plane (y >= " + formatNumber(plane) +
+                                         " m) or symmetric about it; an uneven pattern needs section.ends = walls or periodic");
+        }
     }
 }
 

@@ -54,6 +54,9 @@ set_tests_properties(apps.periodicBay PROPERTIES LABELS apps TIMEOUT 900 PROCESS
 add_test(NAME apps.mirrorHalf COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mirrorHalf.sh ${PROJECT_BINARY_DIR}/bin)
 set_tests_properties(apps.mirrorHalf PROPERTIES LABELS apps TIMEOUT 900 PROCESSORS 2)
 
+add_test(NAME apps.mirrorQuarter COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mirrorQuarter.sh ${PROJECT_BINARY_DIR}/bin)
+set_tests_properties(apps.mirrorQuarter PROPERTIES LABELS apps TIMEOUT 900 PROCESSORS 2)
+
 # The simulating tests above run their tools on two threads and hold both cores (PROCESSORS 2), one at a
 # time with the tutorial cases (RESOURCE_LOCK tutorialRuns: most copy the normal case that
 # tutorial.normal makes). Under the sanitizers (the second pass of Alltest) the fixture is the Release
@@ -62,7 +65,7 @@ set_tests_properties(apps.mirrorHalf PROPERTIES LABELS apps TIMEOUT 900 PROCESSO
 # one, 3.2 s on two), so there they run on one thread each (BDEM_TEST_THREADS), two tests at a time.
 if(BDEM_SANITIZE)
   set_tests_properties(apps.loadTests apps.extremes apps.killBattery apps.stageResume apps.sleeperPaths apps.periodicBay
-                       apps.mirrorHalf PROPERTIES PROCESSORS 1 RESOURCE_LOCK ""
+                       apps.mirrorHalf apps.mirrorQuarter PROPERTIES PROCESSORS 1 RESOURCE_LOCK ""
                        ENVIRONMENT "BDEM_TEST_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
   set_tests_properties(apps.sleeperInput apps.damageCorpus PROPERTIES RESOURCE_LOCK "")
 endif()

@@ -19,26 +19,19 @@ c="$work/case"
 mkdir -p "$c/system" "$c/constant"
 for f in system/generateGradationDict system/packBedDict system/placeSleeperDict system/runCyclicDict \
          system/pushLateralDict constant/materials constant/bedSection constant/sleeper; do : > "$c/$f"; done
-run() {
-  local tool="$1"
-  shift
-  "$bin/$tool" -case "$c" "${half[@]}" -threads "${BDEM_TEST_THREADS:-2}" "$@" >"$c/log.$tool" 2>&1 || { tail "$c/log.$tool"; fail "$tool on the half model"; exit 1; }
-  grep "finished in" "$c/log.$tool"
-}
-# scene FIELD STAGE: one value of checkStage --print-scene
-scene() { "$bin/checkStage" "$c/stages/$2" --print-scene | awk -v k="$1" '{ for (i = 1; i < NF; ++i) if ($i == k) print $(i + 1) }'; }
-spheres() { "$bin/checkStage" "$c/stages/$1" | awk '{ print $2 }'; }
+toolOptions=("${half[@]}") model="the half model"
+. "$here/../support/caseChain.sh"
 
-run generateGradation "${sym[@]}" -set curve.file=specialGradeMidline
+runOnCase generateGradation "${sym[@]}" -set curve.file=specialGradeMidline
 # loose targets and no plate: this checks the half model, not the packing
-run packBed "${sym[@]}" -set compaction.control=none -set rain.ratio=0.3 -set relax.ratio=0.3
+runOnCase packBed "${sym[@]}" -set compaction.control=none -set rain.ratio=0.3 -set relax.ratio=0.3
 [ "$(scene mirrorPlanes packBed)" = 1 ] || fail "packBed: the state has no mirror plane at x = 0"
 awk -v x="$(scene minX packBed)" 'BEGIN { exit !(x >= 0) }' || fail "packBed: a sphere at x = $(scene minX packBed) < 0"
 [ "$(scene mirrorContacts packBed)" -gt 0 ] || fail "packBed: no sphere touches its mirror image"
 # floor, two ends and the right slope; the whole section has the left slope too
 [ "$(scene walls packBed)" = 4 ] || fail "packBed: $(scene walls packBed) walls in the half model, expected 4"
 
-run placeSleeper "${sym[@]}" -set fill.ratio=0.3 -set relax.ratio=0.3 -set run.kineticDecay=0.3
+runOnCase placeSleeper "${sym[@]}" -set fill.ratio=0.3 -set relax.ratio=0.3 -set run.kineticDecay=0.3
 [ "$(scene cutClumps placeSleeper)" = 1 ] || fail "placeSleeper: $(scene cutClumps placeSleeper) clumps cut by the plane, expected the sleeper"
 awk -v x="$(scene minX placeSleeper)" 'BEGIN { exit !(x > 0) }' || fail "placeSleeper: a sphere at x = $(scene minX placeSleeper), on or below the plane"
 
@@ -52,9 +45,9 @@ done
 [ "$(ls "$c/stages")" = "$before" ] || fail "a refused void pattern wrote a stage"
 
 # the loaded half alone (the creep baseline runs the same code unloaded; apps.loadTests checks it)
-run runCyclic -from placeSleeper -set load.cycles=1 -set creep.baseline=none
+runOnCase runCyclic -from placeSleeper -set load.cycles=1 -set creep.baseline=none
 [ -f "$c/postProcessing/runCyclic/summary.csv" ] || fail "runCyclic wrote no summary"
-run pushLateral -from runCyclic -set push.displacement=0.0004 -set report.displacement=0.0002 -set report.window=0.0002
+runOnCase pushLateral -from runCyclic -set push.displacement=0.0004 -set report.displacement=0.0002 -set report.window=0.0002
 [ "$(scene mirrorPlanes pushLateral)" = 0 ] || fail "pushLateral: its stage is still mirrored"
 awk -v x="$(scene minX pushLateral)" 'BEGIN { exit !(x < 0) }' || fail "pushLateral: no bed at x < 0 in the whole scene"
 [ "$(spheres pushLateral)" = "$((2 * $(spheres runCyclic)))" ] ||

@@ -1,5 +1,6 @@
 // checkSleeper placed STAGE DENSITY: the sleeper clump's mass is DENSITY times the volume of the solid
-//   recorded in the stage, its principal inertia is the solid's, and no ballast sphere overlaps a sleeper
+//   recorded in the stage, its principal inertia is the solid's (both halved for each mirror plane that
+//   cuts the sleeper: the clump is that part of the whole body), and no ballast sphere overlaps a sleeper
 //   sphere by more than 5 % of the smaller radius.
 // checkSleeper voided STAGE: no ballast sphere reaches into a void region recorded in the stage, and the
 //   sleeper's base has no ballast contact over the voids' lengths (less one sleeper-sphere radius at
@@ -23,13 +24,17 @@ int checkPlaced(const core::State& state, const ballast::SleeperRecord& sleeper,
     int failures = 0;
     const geometry::Solid solid = sleeper.solid(state);
     const double mass = state.clumpMass[sleeper.clump];
-    const double expected = density * solid.moments().volume;
+    double share = 1;
+    for (unsigned cut = state.clumpMirrorCut[sleeper.clump]; cut != 0; cut &= cut - 1) share *= 0.5;
+    std::printf("sleeper cut by %d mirror planes: the clump is %.4g of the whole body\n",
+                static_cast<int>(std::round(-std::log2(share))), share);
+    const double expected = share * density * solid.moments().volume;
     std::printf("sleeper mass %.6g kg, density x solid volume %.6g kg\n", mass, expected);
     if (std::abs(mass - expected) > 1e-9 * expected) {
         std::printf("FAIL: the clump's mass is not the solid's\n");
         ++failures;
     }
-    const core::Vec3 moments = core::principalAxes(density * solid.moments().inertia).moments;
+    const core::Vec3 moments = core::principalAxes(share * density * solid.moments().inertia).moments;
     const core::Vec3 clump = state.clumpInertia[sleeper.clump];
     for (int k = 0; k < 3; ++k) {
         std::printf("principal inertia %d: clump %.6g, solid %.6g kg m^2\n", k, clump[k], moments[k]);

@@ -4,8 +4,9 @@
 // checkStage STAGE_DIR --print-weight: prints the weight of everything in the state [N].
 // checkStage STAGE_DIR --print-scene: prints "periodicAxis A period L stepLimit S walls W crossing P", where P
 // counts the touching pairs whose spheres lie on the two sides of a periodic boundary, then
-// " mirrorPlanes M mirrorContacts K cutClumps C minX X": the mirror planes, the touching pairs with an
-// image, the clumps a plane cuts and the least sphere x (a half model has nothing below its plane).
+// " mirrorPlanes M mirrorContacts K cutClumps C minX X minY Y0 maxY Y1": the mirror planes, the touching pairs with an
+// image, the clumps a plane cuts, the least sphere x (a half model has nothing below its plane) and the
+// least and largest sphere y.
 #include "bdem/base/Error.h"
 #include "bdem/caseio/StateFile.h"
 #include "bdem/core/Simulation.h"
@@ -53,10 +54,14 @@ int main(int argc, char** argv) {
             std::size_t mirrorContacts = 0, cutClumps = 0;
             for (std::int32_t t : state.mirrorTouching) mirrorContacts += t != 0;
             for (std::uint8_t c : state.clumpMirrorCut) cutClumps += c != 0;
-            double minX = INFINITY;
-            for (const auto& x : state.position) minX = std::min(minX, x.x());
+            double minX = INFINITY, minY = INFINITY, maxY = -INFINITY;
+            for (const auto& x : state.position) {
+                minX = std::min(minX, x.x());
+                minY = std::min(minY, x.y());
+                maxY = std::max(maxY, x.y());
+            }
             std::cout << " mirrorPlanes " << g.mirrorPlanes << " mirrorContacts " << mirrorContacts << " cutClumps " << cutClumps
-                      << " minX " << minX << "\n";
+                      << " minX " << minX << " minY " << minY << " maxY " << maxY << "\n";
             return 0;
         }
         for (std::size_t k = 0; k < state.radius.size(); ++k)

@@ -14,7 +14,7 @@ namespace bdem::ballast {
 
 using core::Vec3;
 
-BedMeasures measureBed(const core::State& s, const geometry::Polygon& section, double modelLength,
+BedMeasures measureBed(const core::State& s, const geometry::Polygon& section, double modelStart, double modelEnd,
                        const std::vector<double>& sieveSizeOfGroup, std::uint64_t seed) {
     BedMeasures m;
     const std::size_t n = s.radius.size();
@@ -43,8 +43,9 @@ BedMeasures measureBed(const core::State& s, const geometry::Polygon& section, d
     }
     m.meanSieveSize = massSum > 0 ? sizeSum / massSum : 0.0;
     // a model mirrored at the centreline holds the half x >= 0 of the section
-    const double share = s.settings.mirrored() ? 0.5 : 1.0;
-    m.sectionPorosity = 1.0 - inside / (share * section.area() * modelLength);
+    const bool halfWidth = s.settings.mirrorPlanes & 1;
+    const double modelLength = modelEnd - modelStart;
+    m.sectionPorosity = 1.0 - inside / ((halfWidth ? 0.5 : 1.0) * section.area() * modelLength);
 
     // coordination from touching pairs of different clusters
     std::set<std::pair<int, int>> particlePairs;
@@ -99,10 +100,10 @@ BedMeasures measureBed(const core::State& s, const geometry::Polygon& section, d
         std::size_t hits = 0;
         const std::size_t wanted = 200000;
         for (std::size_t tries = 0; m.coreSamples < wanted && tries < 50 * wanted; ++tries) {
-            Vec3 x(rng.uniform(xMin, xMax), rng.uniform(margin, modelLength - margin), rng.uniform(zMin, zMax));
+            Vec3 x(rng.uniform(xMin, xMax), rng.uniform(modelStart + margin, modelEnd - margin), rng.uniform(zMin, zMax));
             const geometry::Vec2 p(x.x(), x.z());
             if (!section.contains(p) || section.distanceToBoundary(p) < margin) continue;
-            if (share < 1.0) x.x() = std::abs(x.x()); // the half x < 0 is the mirror image of the model
+            if (halfWidth) x.x() = std::abs(x.x()); // the half x < 0 is the mirror image of the model
             ++m.coreSamples;
             bool solid = false;
             for (int dz = -1; dz <= 1 && !solid; ++dz)
@@ -139,7 +140,7 @@ std::vector<ProfilePoint> surfaceProfile(const core::State& s, const geometry::P
     for (std::size_t k = 0; k < s.radius.size(); ++k)
         for (double side : {1.0, -1.0}) {
             // a model mirrored at the centreline stands for its mirror image at x < 0 too
-            if (side < 0 && !s.settings.mirrored()) break;
+            if (side < 0 && !(s.settings.mirrorPlanes & 1)) break;
             const int b = static_cast<int>(std::floor((side * s.position[k].x() - xMin) / width));
             if (b < 0 || b >= bins) continue;
             const double top = s.position[k].z() + s.radius[k];

@@ -143,13 +143,16 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     Log& log = Log::instance();
     const double halfWidth = section.halfWidthAtFormation();
     const double length = section.size().modelLength;
-    // with the centreline a mirror plane, only the half x >= 0 is packed
+    // with the centreline a mirror plane, only the half x >= 0 is packed; with mirror ends, only the half
+    // bay between the sleeper's mid-plane and mid-crib
     const bool mirrored = section.size().mirrorCentreline;
-    const Vec3 lo(mirrored ? 0.0 : -halfWidth, 0.0, 0.0), hi(halfWidth, length, INFINITY);
-    const bool periodic = section.size().periodicEnds;
-    if (periodic) {
-        // Two particle sizes: a particle then always has others between it and its own image, and no
-        // particle can reach round the period to meet itself.
+    using Ends = geometry::BedSectionSize::Ends;
+    const Ends ends = section.size().ends;
+    const Vec3 lo(mirrored ? 0.0 : -halfWidth, section.modelStart(), 0.0), hi(halfWidth, section.modelEnd(), INFINITY);
+    const bool periodic = ends == Ends::Periodic;
+    if (ends != Ends::Walls) {
+        // Two particle sizes in the bay: a particle then always has others between it and its own image
+        // (round the period, or through the far mirror plane), and none meets itself across the bay.
         double size = 0, extent = 0;
         for (const ClusterTemplate& t : templates) {
             size = std::max(size, t.sieveSize);
@@ -158,7 +161,8 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
         const double shortest = std::max(2 * size, extent);
         if (!(length > shortest))
             throw InputError("constant/bedSection", "section.modelLength", formatNumber(length),
-                             "more than two particle sizes with section.ends = periodic (2 x the largest sieve size, " +
+                             "more than two particle sizes with section.ends = " +
+                                 std::string(periodic ? "periodic" : "mirror") + " (2 x the largest sieve size, " +
                                  formatNumber(2 * size) + " m, and the longest particle, " + formatNumber(extent) + " m)");
     }
 
@@ -198,16 +202,18 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
             engine.periodicOrigin = 0.0;
             engine.periodicLength = length;
         }
-        if (mirrored) {
-            engine.mirrorPlanes = 1; // the lower plane on x
-            engine.mirrorLower = Vec3::Zero();
+        if (mirrored) engine.mirrorPlanes |= 1; // the lower plane on x, at 0
+        if (ends == Ends::Mirror) {
+            engine.mirrorPlanes |= 2 | 16; // the lower and the upper plane on y
+            engine.mirrorLower.y() = section.modelStart();
+            engine.mirrorUpper.y() = section.modelEnd();
         }
         sim.setSettings(engine);
         const int ballast = sim.addMaterial(scaled);
         sim.addPlane("floor", Vec3(0, 0, 0), Vec3(0, 0, 1), materials.wall);
         if (!mirrored) sim.addPlane("sideLow", Vec3(-halfWidth, 0, 0), Vec3(1, 0, 0), materials.wall);
         sim.addPlane("sideHigh", Vec3(halfWidth, 0, 0), Vec3(-1, 0, 0), materials.wall);
-        if (!periodic) {
+        if (ends == Ends::Walls) {
             sim.addPlane("endLow", Vec3(0, 0, 0), Vec3(0, 1, 0), materials.wall);
             sim.addPlane("endHigh", Vec3(0, length, 0), Vec3(0, -1, 0), materials.wall);
         }
@@ -249,7 +255,8 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
         if (const auto start = chain.begin("compact"); start != PhaseChain::Start::Done) {
             core::Simulation sim;
             sim.loadState(state);
-            const double plateArea = (mirrored ? 1.0 : 2.0) * section.halfWidthAtSleeperBase() * length;
+            const double plateArea =
+                section.widthShare() * 2.0 * section.halfWidthAtSleeperBase() * (section.modelEnd() - section.modelStart());
             // The bed weighs densityScale times its real weight here; the plate load follows, so plate load
             // and weight keep the ratio they have at the real density.
             const double force = settings.compactionPressure * plateArea * settings.densityScale;

@@ -228,9 +228,13 @@ std::vector<int> nearestClusters(const core::State& state, int sleeperClump, con
     if (centres.empty()) throw InputError(where + ": the stage holds no ballast particle to monitor");
     std::vector<int> out;
     for (Vec3 p : points) {
-        // in a model mirrored at the centreline, a point at x < 0 is watched on its mirror particle
-        if ((state.settings.mirrorPlanes & 1) && p.x() < state.settings.mirrorLower.x())
-            p.x() = 2.0 * state.settings.mirrorLower.x() - p.x();
+        // in a mirrored model, a point beyond a plane is watched on its mirror particle
+        for (int bit = 0; bit < 6; ++bit) {
+            if (!(state.settings.mirrorPlanes & (1 << bit))) continue;
+            const int axis = bit % 3;
+            const double plane = state.settings.mirrorPlane(bit);
+            if (bit < 3 ? p[axis] < plane : p[axis] > plane) p[axis] = 2.0 * plane - p[axis];
+        }
         int best = -1;
         double bestDistance = std::numeric_limits<double>::infinity();
         for (const auto& [group, c] : centres) {
@@ -340,20 +344,34 @@ private:
         sim_.setSettings(e);
         sim_.setClumpDofs(sleeper_.clump, core::FreeDofs);
         sim_.setAutomaticTimeStep(settings_.timeStepSafety);
-        // fastener arms in the body frame of the clump as built
+        // fastener arms in the body frame of the clump as built, and the share of each fastener's load that
+        // the model's part of the sleeper carries: a fastener on a mirror plane that cuts the sleeper (a
+        // rail seat at its mid-plane, with mirror ends) is shared with its image, half on each side
         std::vector<Vec3> arms;
-        for (const Vec3& p : sleeper_.fasteners)
+        std::vector<double> shares;
+        fastenerShareSum_ = 0;
+        const unsigned cut = sim_.clumpMirrorCut(sleeper_.clump);
+        for (const Vec3& p : sleeper_.fasteners) {
             arms.push_back(sleeper_.orientationAtCreation.conjugate() * (p - sleeper_.centroidAtCreation));
+            double share = 1.0;
+            for (int bit = 0; bit < 6; ++bit) {
+                const double plane = sim_.settings().mirrorPlane(bit);
+                if ((cut & (1u << bit)) && std::abs(p[bit % 3] - plane) <= 1e-9 * std::max(1.0, std::abs(plane))) share *= 0.5;
+            }
+            shares.push_back(share);
+            fastenerShareSum_ += share;
+        }
         const FastenerLoad load = settings_.load;
         const double start = record_.startTime;
-        sim_.setClumpLoad(sleeper_.clump, [arms, load, start](double t, const Vec3&, const core::Quat& q, Vec3& force,
-                                                              Vec3& torque) {
-            const Vec3 each(0, 0, load(t - start));
+        sim_.setClumpLoad(sleeper_.clump, [arms, shares, load, start](double t, const Vec3&, const core::Quat& q,
+                                                                      Vec3& force, Vec3& torque) {
+            const double perFastener = load(t - start);
             force.setZero();
             torque.setZero();
-            for (const Vec3& arm : arms) {
+            for (std::size_t k = 0; k < arms.size(); ++k) {
+                const Vec3 each(0, 0, shares[k] * perFastener);
                 force += each;
-                torque += (q * arm).cross(each);
+                torque += (q * arms[k]).cross(each);
             }
         });
     }
@@ -407,8 +425,7 @@ private:
         const Vec3 rotation = turn.angle() * turn.axis();
         const BallastForceStatistics forces = ballastContactForces(sim_, sleeper_.clump);
         const core::EnergyLedger e = sim_.energy();
-        const double fasteners = static_cast<double>(sleeper_.fasteners.size());
-        record_.samples.push_back({t, (t - record_.startTime) * settings_.frequency, perFastener, fasteners * perFastener,
+        record_.samples.push_back({t, (t - record_.startTime) * settings_.frequency, perFastener, fastenerShareSum_ * perFastener,
                                    c.z() - record_.startCentroid.z(), rotation.x(), rotation.y(), rotation.z(),
                                    double(forces.contacts), forces.mean, forces.max, forces.min,
                                    double(sim_.brokenInTension()) - record_.startTension,
@@ -439,6 +456,7 @@ private:
     }
 
     const SleeperRecord& sleeper_;
+    double fastenerShareSum_ = 0; ///< the fasteners the model carries, a shared one counting by its share
     const CyclicSettings& settings_;
     CyclicRecord& record_;
     core::Simulation sim_;

@@ -38,7 +38,8 @@ std::vector<Vec3> fastenerPoints(const SleeperProfile& p) {
     return points;
 }
 
-std::vector<Vec3> sleeperSphereCentres(const geometry::Solid& solid, double radius, double spacing, bool noneOnTheCentreline) {
+std::vector<Vec3> sleeperSphereCentres(const geometry::Solid& solid, double radius, double spacing, bool noneOnTheCentreline,
+                                       bool noneOnTheMidPlane) {
     const Vec3 lo = solid.lower(), hi = solid.upper();
     const double step = 2.0 * radius * spacing;
     // x and y: stretched slightly so the outermost spheres touch the extremes; z: from the base up
@@ -51,7 +52,7 @@ std::vector<Vec3> sleeperSphereCentres(const geometry::Solid& solid, double radi
         for (int k = 0; k < n; ++k) at.push_back(n == 1 ? 0.5 * (a + b) : a + radius + span * k / (n - 1));
         return at;
     };
-    const std::vector<double> xs = axis(lo.x(), hi.x(), noneOnTheCentreline), ys = axis(lo.y(), hi.y(), false);
+    const std::vector<double> xs = axis(lo.x(), hi.x(), noneOnTheCentreline), ys = axis(lo.y(), hi.y(), noneOnTheMidPlane);
     std::vector<Vec3> centres;
     for (double z = lo.z() + radius; z <= hi.z() - radius + 1e-12; z += step)
         for (double y : ys)
@@ -120,10 +121,26 @@ void storeSleeper(const SleeperRecord& r, std::map<std::string, std::vector<doub
     numbers["sleeperFasteners"] = flatten(r.fasteners);
 }
 
+namespace {
+/// The non-empty subsets of a mask of mirror planes: the images of a part the planes cut.
+std::vector<unsigned> imagesThrough(unsigned mask) {
+    std::vector<unsigned> out;
+    for (unsigned m = 1; m < 64; ++m)
+        if ((m & ~mask) == 0) out.push_back(m);
+    return out;
+}
+} // namespace
+
 std::pair<core::State, SleeperRecord> wholeScene(const core::State& model, const SleeperRecord& sleeper) {
-    if (!model.settings.mirrored()) return {model, sleeper};
-    if (model.settings.mirrorPlanes != 1 || model.settings.mirrorLower.x() != 0.0)
-        throw InputError("the stage is mirrored at planes other than the centreline x = 0, which the tools do not make");
+    const core::Settings& settings = model.settings;
+    if (!settings.mirrored()) return {model, sleeper};
+    // the planes the tools make: the centreline x = 0 (bit 0) and the mirror ends, a pair on y (bits 1, 4)
+    const int planes = settings.mirrorPlanes;
+    const bool tools = (planes & ~(1 | 2 | 16)) == 0 && (!(planes & 1) || settings.mirrorLower.x() == 0.0) &&
+                       ((planes & 2) != 0) == ((planes & 16) != 0);
+    if (!tools)
+        throw InputError("the stage is mirrored at planes other than the centreline x = 0 and the mirror ends "
+                         "(section.ends = mirror), which the tools do not make");
     std::pair<core::State, SleeperRecord> out{core::mirroredToFull(model), sleeper};
     const core::State& whole = out.first;
     SleeperRecord& record = out.second;
@@ -133,7 +150,14 @@ std::pair<core::State, SleeperRecord> wholeScene(const core::State& model, const
     for (std::size_t s = 0; s < whole.radius.size() && record.clump < 0; ++s)
         if (whole.clump[s] >= 0 && whole.position[s] == first) record.clump = whole.clump[s];
     if (record.clump < 0) throw std::logic_error("wholeScene: the sleeper was lost on mirroring");
-    for (const Vec3& f : sleeper.fasteners) record.fasteners.push_back(Vec3(-f.x(), f.y(), f.z()));
+    // the fasteners of the other parts; one on a plane (a rail seat at the sleeper's mid-plane) is its own image
+    for (unsigned m : imagesThrough(model.clumpMirrorCut[sleeper.clump]))
+        for (const Vec3& f : sleeper.fasteners) {
+            const Vec3 image = core::MirrorImage(settings, m).point(f);
+            const bool known = std::any_of(record.fasteners.begin(), record.fasteners.end(),
+                                           [&](const Vec3& g) { return (g - image).norm() <= 1e-12 * (1.0 + image.norm()); });
+            if (!known) record.fasteners.push_back(image);
+        }
     // the joined body's frame differs from the part's by a fixed turn B (q_whole = q_part B); taking B
     // into the frame at creation keeps current() the same map
     const core::Quat turn = model.clumpOrientation[sleeper.clump].conjugate() * whole.clumpOrientation[record.clump];
@@ -199,9 +223,9 @@ std::vector<SleeperContact> sleeperContacts(const core::Simulation& sim, const S
         out.push_back({point, force, faceAt(point), other});
     }
     if (!sim.settings().mirrored()) return out;
-    // A model mirrored at the centreline: its sleeper part also touches the images of ballast spheres
-    // (and a ballast sphere touches the image of the part), and the other half of the sleeper has the
-    // mirror of every contact. So the list is the whole sleeper's, as the full scene has it.
+    // A mirrored model: its sleeper part also touches the images of ballast spheres (and a ballast sphere
+    // touches the image of the part), and the other parts of the sleeper have the images of every contact.
+    // So the list is the whole sleeper's, as the full scene has it.
     for (const core::Simulation::ImageContact& c : sim.imageContacts()) {
         const bool iSleeper = sim.sphereClump(c.i) == record.clump, jSleeper = sim.sphereClump(c.j) == record.clump;
         if (iSleeper == jSleeper) continue;
@@ -212,12 +236,15 @@ std::vector<SleeperContact> sleeperContacts(const core::Simulation& sim, const S
         out.push_back({point, force, faceAt(point), iSleeper ? c.j : c.i});
     }
     const std::size_t modelled = out.size();
-    for (std::size_t k = 0; k < modelled; ++k) {
-        SleeperContact mirrored = out[k];
-        mirrored.point.x() = -mirrored.point.x();
-        mirrored.force.x() = -mirrored.force.x();
-        mirrored.face = faceAt(mirrored.point);
-        out.push_back(mirrored);
+    for (unsigned m : imagesThrough(sim.clumpMirrorCut(record.clump))) {
+        const core::MirrorImage image(sim.settings(), m);
+        for (std::size_t k = 0; k < modelled; ++k) {
+            SleeperContact mirrored = out[k];
+            mirrored.point = image.point(mirrored.point);
+            mirrored.force = image.vector(mirrored.force);
+            mirrored.face = faceAt(mirrored.point);
+            out.push_back(mirrored);
+        }
     }
     return out;
 }

@@ -200,11 +200,19 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
                          "' (it has " + (known.empty() ? std::string("none") : known) +
                          "); was it packed with another constant/materials?");
     const int sleeperMaterial = sim.addMaterial(materials.sleeper);
-    // a bed mirrored at the centreline gets the half sleeper x > 0: a part of the whole body, which the
-    // plane cuts, with its share of the mass and inertia about the whole sleeper's centroid
-    const bool mirrored = bed.settings.mirrored();
-    std::vector<Vec3> centres = sleeperSphereCentres(solid, settings.sphereRadius, settings.sphereSpacing, mirrored);
-    if (mirrored) std::erase_if(centres, [](const Vec3& c) { return !(c.x() > 0); });
+    // A bed mirrored at the centreline gets the half sleeper x > 0, one with mirror ends the half beyond
+    // the sleeper's mid-plane (the lower plane on y): a part of the whole body, which the planes cut, with
+    // its share of the mass and inertia about the whole sleeper's centroid.
+    const unsigned cut = static_cast<unsigned>(bed.settings.mirrorPlanes) & (1u | 2u);
+    const bool mirrorX = cut & 1u, mirrorY = cut & 2u;
+    const double midPlane = 0.5 * (lo.y() + hi.y());
+    if (mirrorY && std::abs(bed.settings.mirrorLower.y() - midPlane) > 1e-9 * std::max(1.0, length))
+        throw InputError("placeSleeper: the bed's mirror plane at y = " + formatNumber(bed.settings.mirrorLower.y()) +
+                         " m is not the sleeper's mid-plane y = " + formatNumber(midPlane) +
+                         " m; was the bed packed with another section.modelLength in constant/bedSection?");
+    std::vector<Vec3> centres = sleeperSphereCentres(solid, settings.sphereRadius, settings.sphereSpacing, mirrorX, mirrorY);
+    if (mirrorX) std::erase_if(centres, [](const Vec3& c) { return !(c.x() > 0); });
+    if (mirrorY) std::erase_if(centres, [midPlane](const Vec3& c) { return !(c.y() > midPlane); });
     if (centres.empty())
         throw InputError("system/placeSleeperDict: sleeper.sphereRadius " + formatNumber(settings.sphereRadius) +
                          " m is too large for the sleeper solid; no sphere fits inside it");
@@ -213,13 +221,13 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     props.mass = materials.sleeper.density * props.volume;
     props.centroid = solid.moments().centroid;
     props.inertia = materials.sleeper.density * solid.moments().inertia;
-    const double share = mirrored ? 0.5 : 1.0;
+    const double share = (mirrorX ? 0.5 : 1.0) * (mirrorY ? 0.5 : 1.0);
     props.mass *= share;
     props.volume *= share;
     props.inertia *= share;
     const int sleeperClump =
         sim.addClump(centres, std::vector<double>(centres.size(), settings.sphereRadius), sleeperMaterial, &props, -1);
-    if (mirrored) sim.setClumpMirrorCut(sleeperClump, 1u);
+    if (cut) sim.setClumpMirrorCut(sleeperClump, cut);
     sim.setClumpDofs(sleeperClump, core::FixAll);
     const std::size_t bedSpheres = state.radius.size();
     // held means prescribed velocity: zero it, or the old bed would drift at its last speed
@@ -237,7 +245,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
         result.sleeper.vertices = solid.vertices();
         result.sleeper.triangles = solid.triangles();
         for (const Vec3& f : fasteners)
-            if (!mirrored || f.x() > 0) result.sleeper.fasteners.push_back(f + offset); // the model's rail seat
+            if (!mirrorX || f.x() > 0) result.sleeper.fasteners.push_back(f + offset); // the model's rail seat
         result.sleeper.centroidAtCreation = now.clumpPosition[sleeperClump];
         result.sleeper.orientationAtCreation = now.clumpOrientation[sleeperClump];
         result.sleeper.designLevel = design;
@@ -253,7 +261,13 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     const double halfWidth = section.halfWidthAtSleeperBase();
     double bedSolid = 0;
     for (double r : bed.radius) bedSolid += 4.0 / 3.0 * std::numbers::pi * r * r * r;
-    const double solidFraction = std::clamp(bedSolid / (share * base.area() * length), 0.2, 0.8);
+    // the share of the section and of the bay that the model holds, as the bed was packed (its planes)
+    const int bedPlanes = bed.settings.mirrorPlanes;
+    const double widthShare = (bedPlanes & 1) ? 0.5 : 1.0;
+    const double modelStart = (bedPlanes & 2) ? bed.settings.mirrorLower.y() : 0.0;
+    const double modelEnd = (bedPlanes & 16) ? bed.settings.mirrorUpper.y() : length;
+    const double modelledLength = modelEnd - modelStart;
+    const double solidFraction = std::clamp(bedSolid / (widthShare * base.area() * modelledLength), 0.2, 0.8);
     // depth of the region to fill at x: from the base section's top to the full section's surface
     auto fillDepth = [&](double x) {
         const auto [fullFloor, fullTop] = full.verticalExtent(x);
@@ -263,12 +277,12 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
         if (std::isnan(fullTop)) return 0.0;
         return std::max(0.0, fullTop - (std::isnan(baseTop) ? 0.0 : baseTop));
     };
-    const double fillVolume = share * (full.area() - base.area()) * length - props.volume;
+    const double fillVolume = widthShare * (full.area() - base.area()) * modelledLength - props.volume;
     const double targetMass = settings.overfill * solidFraction * materials.ballast.density * std::max(0.0, fillVolume);
     double maxDepth = 0, largest = 0;
     for (int k = 0; k <= 200; ++k) maxDepth = std::max(maxDepth, fillDepth(-halfWidth + 2 * halfWidth * k / 200.0));
     for (const ClusterTemplate& t : templates) largest = std::max(largest, t.boundingRadius());
-    HeightMap heights(-halfWidth, halfWidth, 0.0, length, 0.5 * largest, design);
+    HeightMap heights(-halfWidth, halfWidth, modelStart, modelEnd, 0.5 * largest, design);
     SphereHash hash(2.0 * largest);
     {
         const core::State now = sim.saveState();
@@ -305,7 +319,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
                          static_cast<int>(templates.size());
         const ClusterTemplate& t = templates[pick];
         const double reach = t.boundingRadius();
-        if (2 * reach >= length || 2 * reach >= 2 * halfWidth) {
+        if (2 * reach >= modelledLength || 2 * reach >= 2 * halfWidth) {
             ++missesInARow;
             continue;
         }
@@ -313,8 +327,8 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
         double x = 0, y = 0;
         for (int tries = 0;; ++tries) {
             if (tries > 100000) throw NumericalError("placeSleeper: found no column to drop a particle in");
-            x = rng.uniform(mirrored ? reach : -halfWidth + reach, halfWidth - reach);
-            y = rng.uniform(reach, length - reach);
+            x = rng.uniform(mirrorX ? reach : -halfWidth + reach, halfWidth - reach);
+            y = rng.uniform(modelStart + reach, modelEnd - reach);
             if (std::abs(x) <= hi.x() && std::abs(y - yc) <= sleeperHalfWidth) continue;
             if (rng.uniform() * maxDepth <= fillDepth(x)) break;
         }

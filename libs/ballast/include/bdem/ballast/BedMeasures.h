@@ -25,8 +25,9 @@ struct ProfilePoint {
     double target = NAN;  ///< the section's surface at x [m]
 };
 
-/// `sieveSize` per group (cluster id) gives the particle sizes; groups index it.
-BedMeasures measureBed(const core::State& state, const geometry::Polygon& section, double modelLength,
+/// `sieveSize` per group (cluster id) gives the particle sizes; groups index it. The model holds y in
+/// [modelStart, modelEnd] of the section (and the half x >= 0 where a mirror plane lies at x = 0).
+BedMeasures measureBed(const core::State& state, const geometry::Polygon& section, double modelStart, double modelEnd,
                        const std::vector<double>& sieveSizeOfGroup, std::uint64_t seed);
 
 /// Surface height in bins of `binWidth` across the section, against the section's own surface.

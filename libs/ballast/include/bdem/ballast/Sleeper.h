@@ -37,10 +37,11 @@ std::vector<Vec3> fastenerPoints(const SleeperProfile& profile);
 /// Sphere centres of a regular arrangement filling the solid: spheres of `radius` on a lattice of
 /// spacing `spacing` (in sphere diameters; 1 = tangent), every sphere inside the solid, the lowest layer
 /// resting on the base plane z = lower.z and the outermost ones touching the ends and sides at the base.
-/// `noneOnTheCentreline`: an even number of columns along x, so that no sphere sits on x = 0 (a model
-/// mirrored there keeps the spheres at x > 0; one on the plane would be half in each half).
+/// `noneOnTheCentreline`: an even number of columns along x, so that no sphere sits on the solid's middle
+/// across x (a model mirrored there keeps the spheres on one side; one on the plane would be half in each
+/// half); `noneOnTheMidPlane`: the same along y.
 std::vector<Vec3> sleeperSphereCentres(const geometry::Solid& solid, double radius, double spacing,
-                                       bool noneOnTheCentreline = false);
+                                       bool noneOnTheCentreline = false, bool noneOnTheMidPlane = false);
 
 /// Where the sleeper is in a state, and its solid and fasteners as they were when it was built.
 struct SleeperRecord {

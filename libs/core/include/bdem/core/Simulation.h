@@ -141,6 +141,7 @@ public:
     /// (no translation along a cut plane's normal; rotation only about that normal when one plane cuts
     /// it, none when two or more do). Its mass and inertia are its own (the part's).
     void setClumpMirrorCut(int clump, unsigned planes);
+    unsigned clumpMirrorCut(int clump) const { return st_.clumpMirrorCut[static_cast<std::size_t>(clump)]; }
     /// Constant external force and torque (about the centroid) on a clump until changed.
     void setClumpExternalLoad(int clump, const Vec3& force, const Vec3& torque);
     /// A load that follows time and the clump's pose: called at the start of every step with the time

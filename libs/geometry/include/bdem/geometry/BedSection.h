@@ -24,9 +24,14 @@ struct BedSectionSize {
     double cribHeight = 0.185;  ///< crib surface above the sleeper base (sleeper height at centre) [m]
     double shoulderStart = 1.3; ///< |x| where the heap begins (sleeper half length) [m]
     double modelLength = 0.6;   ///< along the track [m]
-    /// The ends of the model along the track: false, walls at y = 0 and modelLength (one bay boxed in);
-    /// true, periodic with period modelLength (a track with a sleeper every modelLength).
-    bool periodicEnds = false;
+    /// The ends of the model along the track (the sleeper lies across it at y = modelLength / 2):
+    ///  - Walls: walls at y = 0 and modelLength, one bay boxed in;
+    ///  - Periodic: the bay repeats every modelLength (a track with a sleeper every modelLength);
+    ///  - Mirror: the same track, modelled by its half bay y in [modelLength / 2, modelLength] between two
+    ///    mirror planes, the sleeper's mid-plane and mid-crib (the sleeper and the loads are symmetric
+    ///    about both), at half the cost.
+    enum class Ends { Walls, Periodic, Mirror };
+    Ends ends = Ends::Walls;
     /// true: only the half x >= 0 is modelled, with a mirror plane at the track centreline x = 0 (the
     /// support cases and the cyclic load are symmetric about it); false: the whole section.
     bool mirrorCentreline = false;
@@ -45,6 +50,13 @@ public:
     /// Half width of the base section's top (z = thickness).
     double halfWidthAtSleeperBase() const;
     double cribLevel() const { return size_.thickness + size_.cribHeight; }
+    /// The extent along the track that the model holds: [0, modelLength], or the half bay
+    /// [modelLength / 2, modelLength] with mirror ends.
+    double modelStart() const { return size_.ends == BedSectionSize::Ends::Mirror ? 0.5 * size_.modelLength : 0.0; }
+    double modelEnd() const { return size_.modelLength; }
+    /// The share of the whole cross-section's width that the model holds (1, or 1/2 with the centreline
+    /// a mirror plane).
+    double widthShare() const { return size_.mirrorCentreline ? 0.5 : 1.0; }
 
 private:
     BedSectionSize size_;
