@@ -33,7 +33,8 @@ struct EnergyTally {
 // The vector kernel works through a thread's rows in chunks of about this many candidate pairs: enough
 // to fill the lanes and amortise a chunk's four passes. A full chunk's lanes take about 34 KB (44 doubles
 // a lane), a little more than the first-level cache of the machines measured (32 KB), so the passes
-// read them from the second level in order. The size is the first one tried, not a tuned optimum.
+// read them from the second level in order. 48, 192 and 384 ran within a few per cent of it (doc/engine.md):
+// the passes stream, so where the lanes sit hardly matters.
 constexpr int kChunkCandidates = 96;
 // Per thread, reused from step to step: OpenMP keeps its threads, so the buffers are allocated once.
 struct LaneScratch {
