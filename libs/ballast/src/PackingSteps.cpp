@@ -94,6 +94,7 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
     double windowHeight = resume ? resume->creepWindowHeight : sim.freeMassCentre().z();
     int calmWindows = resume ? resume->calmWindows : 0;
     const bool checkpoints = settings.checkpointEvery > 0 && settings.checkpoint;
+    bool stillMoving = false; // at the last check: the kinetic energy above kineticDecay of its peak
     while (sim.time() - start < maxTime) {
         sim.step(settings.checkInterval);
         if (everyCheck) everyCheck();
@@ -116,6 +117,7 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
             creepCalm = calmWindows >= settings.creepWindows;
         }
         const bool calm = !waitForKineticDecay || kinetic <= settings.kineticDecay * peakKinetic;
+        stillMoving = !calm;
         if ((ratio < ratioTarget && calm) || creepCalm) {
             if (!ready || ready()) {
                 report.converged = true;
@@ -142,6 +144,9 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
               "; ratio " + formatNumber(ratio) + ", above the target " + formatNumber(ratioTarget) + ")";
     else if (!report.converged && watchCreep)
         how += " nor creep below " + formatNumber(settings.creepSpeed) + " m/s (last window " + formatNumber(report.creepSpeed) + " m/s)";
+    if (!report.converged && ratio < ratioTarget && stillMoving)
+        how += " (the ratio " + formatNumber(ratio) + " is below it, but the kinetic energy had not fallen to " +
+               formatNumber(settings.kineticDecay) + " of its peak)";
     Log::instance().line(name + ": " + how + " after " + std::to_string(report.steps) + " steps, " +
                          formatNumber(report.simulatedTime) + " s simulated, " + formatDuration(report.wallTime));
     return report;

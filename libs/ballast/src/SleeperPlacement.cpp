@@ -75,6 +75,13 @@ void requireRelaxSettings(const RelaxSettings& r) {
     const std::string creep = r.creepSpeed > 0 ? ", and the bed did not come to rest by creep either (relax.creepSpeed = " +
                                                      formatNumber(r.creepSpeed) + " m/s)"
                                                : "";
+    // below the ratio but not calm: the motion had not died down from its peak (run.kineticDecay)
+    if (outcome.finalRatio < r.ratio)
+        throw NumericalError("relax: the unbalanced-force ratio is " + formatNumber(outcome.finalRatio) + " after " +
+                             formatNumber(outcome.simulatedTime) + " s, below the target " + formatNumber(r.ratio) +
+                             ", but the kinetic energy had not fallen to run.kineticDecay = " + formatNumber(r.kineticDecay) +
+                             " of its peak" + creep + "; raise relax.maxTime, run.kineticDecay or relax.creepSpeed in " +
+                             dictionary);
     throw NumericalError("relax: the unbalanced-force ratio is " + formatNumber(outcome.finalRatio) + " after " +
                          formatNumber(outcome.simulatedTime) + " s, above the target " + formatNumber(r.ratio) + creep +
                          "; raise relax.maxTime, relax.ratio or relax.creepSpeed in " + dictionary);
