@@ -1,14 +1,14 @@
 find_package(Boost 1.71 REQUIRED COMPONENTS program_options)
 find_package(Git QUIET)
-set(BDEM_GIT_HASH "unknown")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=10 HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                  OUTPUT_VARIABLE BDEM_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  if(NOT BDEM_GIT_HASH)
-    set(BDEM_GIT_HASH "unknown")
-  endif()
-endif()
-configure_file(src/Version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/bdem/tool/Version.h @ONLY)
+# the commit is taken at build time, not at configure time (cmake/GitVersion.cmake)
+set(bdem_version_header ${CMAKE_CURRENT_BINARY_DIR}/generated/bdem/tool/Version.h)
+add_custom_target(bdem_version
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/src/Version.h.in -DOUT=${bdem_version_header}
+          -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DPROJECT_VERSION=${PROJECT_VERSION} "-DGIT_EXECUTABLE=${GIT_EXECUTABLE}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/GitVersion.cmake
+  BYPRODUCTS ${bdem_version_header}
+  COMMENT "Version header from the current commit"
+  VERBATIM)
 
 add_library(bdem_tool src/Tool.cpp)
 add_library(bdem::tool ALIAS bdem_tool)
@@ -16,6 +16,7 @@ target_include_directories(bdem_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(bdem_tool PUBLIC bdem::config bdem::caseio bdem::base PRIVATE Boost::program_options)
 bdem_set_warnings(bdem_tool)
+add_dependencies(bdem_tool bdem_version)
 
 # bdem_add_tool(name SOURCES ... LIBS ...): one executable of the toolchain.
 function(bdem_add_tool name)
