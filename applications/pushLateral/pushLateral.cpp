@@ -32,6 +32,9 @@ const config::Schema& pushLateralDict() {
             .integer("push.samples", defaults.samples, closed(10, 1e6), "resistance samples over the push [-]")
             .choice("push.particles", "bonded", {"bonded", "rigid"},
                     "ballast particles as bonded clusters (bonds can break) or as rigid clumps (cheaper; no breakage)")
+            .choice("push.ends", "mirror", {"mirror", "unfold"},
+                    "with section.ends = mirror: push the half bay between the mirror planes, which the push keeps "
+                    "symmetric (mirror), or the whole periodic bay unfolded from it (unfold: twice the spheres)")
             .real("run.timeStepSafety", defaults.timeStepSafety, openRange(0, 1), "time step as a fraction of the critical one [-]")
             .integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e6),
                      "samples between checkpoints that -resume continues from; 0: none [-]")
@@ -105,10 +108,14 @@ private:
 
 void push(tool::Context& ctx) {
     const ballast::LateralSettings settings = readSettings(ctx);
+    const bool unfoldEnds = ctx.dictionary("system/pushLateralDict").choice<bool>("push.ends", {{"unfold", true}, {"mirror", false}});
     caseio::StateExtras extras;
-    // the push along the sleeper breaks the centreline's symmetry: a half model goes on as the whole scene
+    // the push along the sleeper breaks the centreline's symmetry (plane bit 0), not the symmetry about
+    // the sleeper's mid-plane that the mirror ends stand for
+    constexpr unsigned centreline = 1u, mirrorEnds = 2u | 16u;
     const core::State stored = ctx.readInputState(&extras);
-    const auto [input, sleeper] = ballast::wholeScene(stored, ballast::loadSleeper(extras.numbers, "stages/" + ctx.inputStage()));
+    const auto [input, sleeper] = ballast::unfoldScene(stored, ballast::loadSleeper(extras.numbers, "stages/" + ctx.inputStage()),
+                                                       centreline | (unfoldEnds ? mirrorEnds : 0u));
     ballast::storeSleeper(sleeper, extras.numbers);
 
     caseio::StageWriter stage(ctx.caseDirectory(), "pushLateral", ctx.overwrite());

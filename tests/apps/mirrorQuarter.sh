@@ -3,9 +3,12 @@
 # section.ends = mirror): packBed packs the quarter x >= 0, y in [L/2, L] between mirror planes at the
 # centreline, the sleeper's mid-plane and mid-crib (no end walls); placeSleeper cuts the sleeper at two of
 # them (a quarter of its mass and inertia, no sphere on either plane); runCyclic loads the quarter with
-# half of each fastener of its rail seat, which lie on the mid-plane; pushLateral pushes the whole scene
-# rebuilt from the quarter: four times the spheres, periodic along the track with period L. A void that is
-# not symmetric about the sleeper's mid-plane and a bay too short for mirror ends are refused by name.
+# half of each fastener of its rail seat, which lie on the mid-plane; pushLateral unfolds the centreline
+# only and pushes the half bay (twice the spheres, the mirror ends kept, the sleeper still cut at its
+# mid-plane, its resistance the whole sleeper's); with push.ends = unfold it pushes the whole scene (four
+# times the spheres, periodic along the track with period L) and the resistance agrees with the half
+# bay's. A void that is not symmetric about the sleeper's mid-plane and a bay too short for mirror ends
+# are refused by name.
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 bin="$1"
@@ -55,17 +58,33 @@ runOnCase runCyclic -from placeSleeper -set load.cycles=1 -set creep.baseline=no
 awk -F, 'NR > 1 && $3 != 0 { r = $4 / $3; if (r < 0.999999 || r > 1.000001) bad = 1; n++ } END { exit bad || n == 0 }' \
   "$c/postProcessing/runCyclic/samples.csv" || fail "runCyclic: the quarter's total load is not one fastener's load"
 
-runOnCase pushLateral -from runCyclic -set push.displacement=0.0004 -set report.displacement=0.0002 -set report.window=0.0002
-[ "$(scene mirrorPlanes pushLateral)" = 0 ] || fail "pushLateral: its stage is still mirrored"
+push=(-from runCyclic -set push.displacement=0.0004 -set report.displacement=0.0002 -set report.window=0.0002)
+# the resistance at the report point (summary.csv, column 2)
+resistance() { awk -F, 'NR == 2 { print $2 }' "$c/postProcessing/pushLateral/summary.csv"; }
+runOnCase pushLateral "${push[@]}" -set push.ends=unfold
+[ "$(scene mirrorPlanes pushLateral)" = 0 ] || fail "pushLateral (ends unfolded): its stage is still mirrored"
 [ "$(scene periodicAxis pushLateral)" = 1 ] || fail "pushLateral: the whole scene is not periodic along the track"
 within 0.149999 0.150001 "$(scene period pushLateral)" || fail "pushLateral: period $(scene period pushLateral), expected $length"
 within -1 0.075 "$(scene minY pushLateral)" || fail "pushLateral: no bed before the sleeper's mid-plane in the whole scene"
 [ "$(spheres pushLateral)" = "$((4 * $(spheres runCyclic)))" ] ||
   fail "pushLateral: $(spheres pushLateral) spheres, not four times the quarter model's $(spheres runCyclic)"
+wholeBay=$(resistance)
+
+runOnCase pushLateral "${push[@]}" -overwrite
+[ "$(scene mirrorPlanes pushLateral)" = 18 ] || fail "pushLateral: mirror planes $(scene mirrorPlanes pushLateral), expected 18 (y = L/2, y = L)"
+[ "$(scene cutClumps pushLateral)" = 1 ] || fail "pushLateral: the sleeper is not cut at its mid-plane in the half bay"
+within -1 0 "$(scene minX pushLateral)" || fail "pushLateral: no bed left of the centreline in the half bay"
+[ "$(spheres pushLateral)" = "$((2 * $(spheres runCyclic)))" ] ||
+  fail "pushLateral: $(spheres pushLateral) spheres, not twice the quarter model's $(spheres runCyclic)"
+halfBay=$(resistance)
+# the same bed and push: the two differ by how their rounding grows over the push, not by a factor of 2
+awk -v h="$halfBay" -v w="$wholeBay" 'BEGIN { exit !(h > 0 && w > 0 && h / w > 0.8 && h / w < 1.25) }' ||
+  fail "pushLateral: resistance of the half bay $halfBay N against $wholeBay N for the whole bay"
+echo "resistance at 0.2 mm: half bay $halfBay N, whole bay $wholeBay N"
 [ -f "$c/postProcessing/pushLateral/summary.csv" ] || fail "pushLateral wrote no summary"
 runOnCase analyseBreakage
 
 expect 1 "section.ends" -- "$bin/packBed" -case "$c" "${preset[@]}" -set section.ends=mirrored -overwrite
 
-[ "$failures" = 0 ] && echo "quarter model: packed, sleeper cut twice, loaded by half fasteners, pushed as the whole periodic bay"
+[ "$failures" = 0 ] && echo "quarter model: packed, sleeper cut twice, loaded by half fasteners, pushed as the half bay and as the whole periodic bay"
 exit "$((failures > 0))"

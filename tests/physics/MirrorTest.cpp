@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstdio>
 
@@ -153,6 +154,32 @@ Scene build(core::Simulation& sim, unsigned planes, bool model, int threads = 1,
     sim.setClumpVelocity(scene.clump, Vec3(0, 0, -0.3), (planes & 2u) ? Vec3::Zero() : Vec3(8.0, 0, 0));
     sim.setTimeStep(1e-5);
     return scene;
+}
+
+/// For each sphere of `rebuilt`, the sphere of `full` nearest to it (the same spheres in another order),
+/// and the largest distance between twins.
+std::pair<std::vector<std::size_t>, double> twinsByPosition(const core::Simulation& rebuilt, const core::Simulation& full) {
+    std::vector<std::size_t> twin(rebuilt.sphereCount());
+    double worst = 0;
+    for (std::size_t s = 0; s < rebuilt.sphereCount(); ++s) {
+        double best = INFINITY;
+        for (std::size_t q = 0; q < full.sphereCount(); ++q) {
+            const double gap = (rebuilt.positions()[s] - full.positions()[q]).norm();
+            if (gap < best) {
+                best = gap;
+                twin[s] = q;
+            }
+        }
+        worst = std::max(worst, best);
+    }
+    return {twin, worst};
+}
+
+double largestGap(const core::Simulation& rebuilt, const core::Simulation& full, const std::vector<std::size_t>& twin) {
+    double worst = 0;
+    for (std::size_t s = 0; s < rebuilt.sphereCount(); ++s)
+        worst = std::max(worst, (rebuilt.positions()[s] - full.positions()[twin[s]]).norm());
+    return worst;
 }
 
 } // namespace
@@ -334,30 +361,65 @@ TEST(Mirror, TheFullSceneRebuiltFromTheModelContinuesAsTheFullRun) {
         ASSERT_EQ(rebuilt.sphereCount(), full.sphereCount());
         ASSERT_EQ(rebuilt.clumpCount(), full.clumpCount());
         ASSERT_EQ(rebuilt.bonds().size(), full.bonds().size());
-        // the same spheres in another order: match them by position
-        std::vector<std::size_t> twin(rebuilt.sphereCount());
-        double worst = 0;
-        for (std::size_t s = 0; s < rebuilt.sphereCount(); ++s) {
-            double best = INFINITY;
-            for (std::size_t q = 0; q < full.sphereCount(); ++q) {
-                const double gap = (rebuilt.positions()[s] - full.positions()[q]).norm();
-                if (gap < best) {
-                    best = gap;
-                    twin[s] = q;
-                }
-            }
-            worst = std::max(worst, best);
-        }
-        EXPECT_LT(worst, 1e-9);
+        const auto [twin, atRebuild] = twinsByPosition(rebuilt, full);
+        EXPECT_LT(atRebuild, 1e-9);
         EXPECT_NEAR(rebuilt.clumpMass(0), full.clumpMass(0), 1e-12 * full.clumpMass(0));
         rebuilt.step(1500);
         full.step(1500);
-        worst = 0;
-        for (std::size_t s = 0; s < rebuilt.sphereCount(); ++s)
-            worst = std::max(worst, (rebuilt.positions()[s] - full.positions()[twin[s]]).norm());
+        const double worst = largestGap(rebuilt, full, twin);
         std::printf("mirror planes %u: full scene from the model, 1500 steps on: largest gap %.3g m\n", planes, worst);
         EXPECT_LT(worst, 1e-8);
     }
+}
+
+TEST(Mirror, AModelUnfoldedAtSomeOfItsPlanesContinuesAsTheFullRun) {
+    // the quarter of a periodic bay unfolded at the centreline only (the lateral push's half bay), or at
+    // the two ends only; the corner model unfolded at one of its planes
+    struct Case {
+        unsigned planes, unfold;
+    };
+    for (const Case& c : {Case{19u, 1u}, Case{19u, 18u}, Case{3u, 2u}}) {
+        SCOPED_TRACE(std::to_string(c.planes) + " unfolded at " + std::to_string(c.unfold));
+        core::Simulation model, full;
+        build(model, c.planes, true);
+        build(full, c.planes, false);
+        const unsigned stays = c.planes & ~c.unfold;
+        // unfolded while a sphere touches an image through a plane that stays, so that the contact's
+        // state is carried over
+        const auto touchingThroughAPlaneThatStays = [&] {
+            for (const core::Simulation::ImageContact& contact : model.imageContacts())
+                for (int axis = 0; axis < 3; ++axis)
+                    if ((stays & (9u << axis)) && contact.image.sign[axis] < 0) return true;
+            return false;
+        };
+        std::int64_t steps = 0;
+        do {
+            model.step(50);
+            steps += 50;
+        } while (steps < 1500 || (!touchingThroughAPlaneThatStays() && steps < 20000));
+        EXPECT_TRUE(touchingThroughAPlaneThatStays());
+        full.step(steps);
+        core::Simulation partly;
+        partly.loadState(core::unfoldMirrorPlanes(model.saveState(), c.unfold));
+        EXPECT_EQ(static_cast<unsigned>(partly.settings().mirrorPlanes), stays);
+        EXPECT_EQ(partly.sphereCount(), model.sphereCount() * (std::size_t{1} << std::popcount(c.unfold & 7u)));
+        EXPECT_EQ(partly.clumpMirrorCut(0), (c.planes & 7u) & stays) << "the planes that stay still cut the clump";
+        const double shareOfTheWhole = 1.0 / static_cast<double>(1u << std::popcount((c.planes & 7u) & stays));
+        EXPECT_NEAR(partly.clumpMass(0), shareOfTheWhole * full.clumpMass(0), 1e-12 * full.clumpMass(0));
+        partly.step(1500);
+        full.step(1500);
+        // unfolded the rest of the way, it is the full run's scene
+        core::Simulation rebuilt;
+        rebuilt.loadState(core::mirroredToFull(partly.saveState()));
+        ASSERT_EQ(rebuilt.sphereCount(), full.sphereCount());
+        const double worst = twinsByPosition(rebuilt, full).second;
+        std::printf("mirror planes %u unfolded at %u, 1500 steps on: largest gap to the full run %.3g m\n", c.planes, c.unfold, worst);
+        EXPECT_LT(worst, 1e-8);
+    }
+    core::Simulation model;
+    build(model, 19u, true);
+    model.step(10);
+    EXPECT_THROW(core::unfoldMirrorPlanes(model.saveState(), 2u), InputError) << "one plane of a periodic pair";
 }
 
 TEST(Mirror, BadPlanesAreRefused) {

@@ -565,7 +565,11 @@ LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper
         const Vec3 now = sim.clumpPosition(c);
         s.displacement = now.x() - record.startCentroid.x();
         s.verticalDisplacement = now.z() - record.startCentroid.z();
+        // a sleeper the mirror ends still cut (a push of the half bay) is part of the whole: its images too
         s.total = -sim.clumpForce(c).x();
+        const std::vector<unsigned> parts = core::mirrorSubsets(sim.clumpMirrorCut(c));
+        for (auto part = parts.begin() + 1; part != parts.end(); ++part)
+            s.total -= core::MirrorImage(sim.settings(), *part).vector(sim.clumpForce(c)).x();
         for (const SleeperContact& contact : sleeperContacts(sim, sleeper)) {
             const double resist = -contact.force.x();
             switch (contact.face) {

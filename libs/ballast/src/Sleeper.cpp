@@ -121,27 +121,22 @@ void storeSleeper(const SleeperRecord& r, std::map<std::string, std::vector<doub
     numbers["sleeperFasteners"] = flatten(r.fasteners);
 }
 
-namespace {
-/// The non-empty subsets of a mask of mirror planes: the images of a part the planes cut.
-std::vector<unsigned> imagesThrough(unsigned mask) {
-    std::vector<unsigned> out;
-    for (unsigned m = 1; m < 64; ++m)
-        if ((m & ~mask) == 0) out.push_back(m);
-    return out;
-}
-} // namespace
-
 std::pair<core::State, SleeperRecord> wholeScene(const core::State& model, const SleeperRecord& sleeper) {
+    return unfoldScene(model, sleeper, 63u);
+}
+
+std::pair<core::State, SleeperRecord> unfoldScene(const core::State& model, const SleeperRecord& sleeper, unsigned planes) {
     const core::Settings& settings = model.settings;
-    if (!settings.mirrored()) return {model, sleeper};
+    const unsigned unfold = planes & static_cast<unsigned>(settings.mirrorPlanes);
+    if (unfold == 0) return {model, sleeper};
     // the planes the tools make: the centreline x = 0 (bit 0) and the mirror ends, a pair on y (bits 1, 4)
-    const int planes = settings.mirrorPlanes;
-    const bool tools = (planes & ~(1 | 2 | 16)) == 0 && (!(planes & 1) || settings.mirrorLower.x() == 0.0) &&
-                       ((planes & 2) != 0) == ((planes & 16) != 0);
+    const int present = settings.mirrorPlanes;
+    const bool tools = (present & ~(1 | 2 | 16)) == 0 && (!(present & 1) || settings.mirrorLower.x() == 0.0) &&
+                       ((present & 2) != 0) == ((present & 16) != 0);
     if (!tools)
         throw InputError("the stage is mirrored at planes other than the centreline x = 0 and the mirror ends "
                          "(section.ends = mirror), which the tools do not make");
-    std::pair<core::State, SleeperRecord> out{core::mirroredToFull(model), sleeper};
+    std::pair<core::State, SleeperRecord> out{core::unfoldMirrorPlanes(model, unfold), sleeper};
     const core::State& whole = out.first;
     SleeperRecord& record = out.second;
     // the identity copy keeps every position: the whole sleeper is the clump of the part's first member
@@ -149,11 +144,12 @@ std::pair<core::State, SleeperRecord> wholeScene(const core::State& model, const
     record.clump = -1;
     for (std::size_t s = 0; s < whole.radius.size() && record.clump < 0; ++s)
         if (whole.clump[s] >= 0 && whole.position[s] == first) record.clump = whole.clump[s];
-    if (record.clump < 0) throw std::logic_error("wholeScene: the sleeper was lost on mirroring");
-    // the fasteners of the other parts; one on a plane (a rail seat at the sleeper's mid-plane) is its own image
-    for (unsigned m : imagesThrough(model.clumpMirrorCut[sleeper.clump]))
+    if (record.clump < 0) throw std::logic_error("unfoldScene: the sleeper was lost on mirroring");
+    // the fasteners of the parts joined; one on a plane (a rail seat at the sleeper's mid-plane) is its own image
+    const std::vector<unsigned> joined = core::mirrorSubsets(model.clumpMirrorCut[sleeper.clump] & unfold);
+    for (auto m = joined.begin() + 1; m != joined.end(); ++m)
         for (const Vec3& f : sleeper.fasteners) {
-            const Vec3 image = core::MirrorImage(settings, m).point(f);
+            const Vec3 image = core::MirrorImage(settings, *m).point(f);
             const bool known = std::any_of(record.fasteners.begin(), record.fasteners.end(),
                                            [&](const Vec3& g) { return (g - image).norm() <= 1e-12 * (1.0 + image.norm()); });
             if (!known) record.fasteners.push_back(image);
@@ -236,8 +232,9 @@ std::vector<SleeperContact> sleeperContacts(const core::Simulation& sim, const S
         out.push_back({point, force, faceAt(point), iSleeper ? c.j : c.i});
     }
     const std::size_t modelled = out.size();
-    for (unsigned m : imagesThrough(sim.clumpMirrorCut(record.clump))) {
-        const core::MirrorImage image(sim.settings(), m);
+    const std::vector<unsigned> parts = core::mirrorSubsets(sim.clumpMirrorCut(record.clump));
+    for (auto m = parts.begin() + 1; m != parts.end(); ++m) {
+        const core::MirrorImage image(sim.settings(), *m);
         for (std::size_t k = 0; k < modelled; ++k) {
             SleeperContact mirrored = out[k];
             mirrored.point = image.point(mirrored.point);

@@ -35,34 +35,43 @@ struct GatherRows {
     void operator()(const Value<T>&) const {}
 };
 
-/// The sub-masks of `mask` in increasing order, 0 first.
-std::vector<unsigned> subsetsOf(unsigned mask) {
-    std::vector<unsigned> out;
-    for (unsigned m = 0; m < 64; ++m)
-        if ((m & ~mask) == 0) out.push_back(m);
-    return out;
-}
-
 struct FullPair {
     std::int32_t a, b;
     Vec3 shear, force, torqueOnB;
     std::int32_t bond, touching;
 };
 
+/// A pair of a sphere and the image of another through planes that stay mirror planes.
+struct KeptMirrorPair {
+    std::int32_t i, j;
+    std::uint8_t image;
+    Vec3 shear, force;
+    std::int32_t touching;
+};
+
 } // namespace
 
-State mirroredToFull(const State& half) {
+State mirroredToFull(const State& half) { return unfoldMirrorPlanes(half, 63u); }
+
+State unfoldMirrorPlanes(const State& half, unsigned planes) {
     const Settings& settings = half.settings;
-    if (!settings.mirrored()) return half;
+    const unsigned unfold = planes & static_cast<unsigned>(settings.mirrorPlanes);
+    if (unfold == 0) return half;
+    for (int axis = 0; axis < 3; ++axis) {
+        const unsigned pair = (1u << axis) | (1u << (axis + 3));
+        if ((static_cast<unsigned>(settings.mirrorPlanes) & pair) == pair && (unfold & pair) != 0 && (unfold & pair) != pair)
+            throw InputError(std::string("mirror planes: the two on axis ") + "xyz"[axis] +
+                             " stand for one periodic axis; unfold both of them or neither");
+    }
     validateState(half, "mirrored model");
 
-    // One generating plane per mirrored axis. Two planes on one axis stand for a period of twice their
+    // One generating plane per unfolded axis. Two planes on one axis stand for a period of twice their
     // distance: the copy through the lower plane fills it, and the axis becomes periodic.
     Settings full = settings;
-    full.mirrorPlanes = 0;
+    full.mirrorPlanes = settings.mirrorPlanes & static_cast<int>(~unfold);
     unsigned generating = 0, periodicUpper = 0;
     for (int axis = 0; axis < 3; ++axis) {
-        const bool lower = settings.mirrorPlanes & (1 << axis), upper = settings.mirrorPlanes & (1 << (axis + 3));
+        const bool lower = unfold & (1u << axis), upper = unfold & (1u << (axis + 3));
         if (lower && upper) {
             if (full.periodic())
                 throw InputError("mirror planes: two on axis " + std::string(1, "xyz"[axis]) +
@@ -88,14 +97,16 @@ State mirroredToFull(const State& half) {
             if (mask & periodicUpper & (1u << (axis + 3))) mask = (mask & ~(1u << (axis + 3))) | (1u << axis);
         return mask;
     };
-    const std::vector<unsigned> copies = subsetsOf(generating);
+    const std::vector<unsigned> copies = mirrorSubsets(generating);
     std::array<int, 64> copyIndex{};
     copyIndex.fill(-1);
     for (std::size_t k = 0; k < copies.size(); ++k) copyIndex[copies[k]] = static_cast<int>(k);
 
     const std::size_t n = half.radius.size(), clumps = half.clumpMass.size();
+    // the planes that stay cut a clump's copies as they cut the clump; only the unfolded ones join parts
+    const auto unfoldedCut = [&](std::size_t c) { return half.clumpMirrorCut[c] & unfold; };
     for (std::size_t c = 0; c < clumps; ++c)
-        if (half.clumpMirrorCut[c] & ~generating)
+        if (unfoldedCut(c) & ~generating)
             throw InputError("mirror planes: clump " + std::to_string(c) +
                              " is cut by the upper plane of a pair on one axis; only a lower plane of such a pair may cut a body");
 
@@ -110,9 +121,9 @@ State mirroredToFull(const State& half) {
     for (unsigned m : copies)
         for (std::size_t s = 0; s < n; ++s) {
             const int c = half.clump[s];
-            const unsigned cut = c >= 0 ? half.clumpMirrorCut[c] : 0u;
+            const unsigned cut = c >= 0 ? unfoldedCut(static_cast<std::size_t>(c)) : 0u;
             if (c >= 0 && static_cast<std::int32_t>(s) == half.clumpBegin[c] && (m & cut) == 0) {
-                for (unsigned u : subsetsOf(cut)) fullClump[m | u][c] = static_cast<std::int32_t>(clumpSource.size());
+                for (unsigned u : mirrorSubsets(cut)) fullClump[m | u][c] = static_cast<std::int32_t>(clumpSource.size());
                 clumpSource.push_back(c);
                 clumpCopy.push_back(m);
             }
@@ -123,7 +134,7 @@ State mirroredToFull(const State& half) {
                 continue;
             }
             if ((m & cut) != 0 || static_cast<std::int32_t>(s) != half.clumpBegin[c]) continue;
-            for (unsigned u : subsetsOf(cut))
+            for (unsigned u : mirrorSubsets(cut))
                 for (std::int32_t k = half.clumpBegin[c]; k < half.clumpEnd[c]; ++k) {
                     fullSphere[m | u][k] = static_cast<std::int32_t>(sphereSource.size());
                     sphereSource.push_back(k);
@@ -148,18 +159,18 @@ State mirroredToFull(const State& half) {
         out.torque[k] = image.pseudoVector(half.torque[s]);
         const int c = half.clump[s];
         if (c >= 0) out.clump[k] = fullClump[sphereCopy[k]][c];
-        const bool wholeBodyPart = c >= 0 && half.clumpMirrorCut[c] != 0;
+        const bool wholeBodyPart = c >= 0 && unfoldedCut(static_cast<std::size_t>(c)) != 0;
         if (half.group[s] >= 0 && !wholeBodyPart) out.group[k] = half.group[s] + copyIndex[sphereCopy[k]] * groupStride;
     }
 
     for (std::size_t q = 0; q < clumpSource.size(); ++q) {
         const std::int32_t c = clumpSource[q];
-        const unsigned m = clumpCopy[q], cut = half.clumpMirrorCut[c];
+        const unsigned m = clumpCopy[q], cut = unfoldedCut(static_cast<std::size_t>(c));
         const MirrorImage image(settings, m);
-        const std::vector<unsigned> parts = subsetsOf(cut);
+        const std::vector<unsigned> parts = mirrorSubsets(cut);
         out.clumpBegin[q] = fullSphere[m][half.clumpBegin[c]];
         out.clumpEnd[q] = fullSphere[m | cut][half.clumpEnd[c] - 1] + 1;
-        out.clumpMirrorCut[q] = 0;
+        out.clumpMirrorCut[q] = static_cast<std::uint8_t>(half.clumpMirrorCut[c] & ~unfold);
         const Mat3 rotation = half.clumpOrientation[c].toRotationMatrix();
         Vec3 force = Vec3::Zero(), torque = Vec3::Zero(), load = Vec3::Zero(), loadTorque = Vec3::Zero();
         for (unsigned u : parts) {
@@ -280,13 +291,14 @@ State mirroredToFull(const State& half) {
     }
 
     // neighbour tables with their history: the pairs of every copy, and each mirror pair as the pairs
-    // of the full scene it stands for
+    // of the full scene it stands for (or as mirror pairs again, through the planes that stay)
     for (auto* column : {&out.mirrorI, &out.mirrorJ, &out.mirrorTouching}) column->clear();
     out.mirrorImage.clear();
     out.mirrorShear.clear();
     out.mirrorForce.clear();
     if (half.prepared) {
         std::vector<FullPair> pairs;
+        std::vector<KeptMirrorPair> kept;
         for (unsigned m : copies) {
             const MirrorImage image(settings, m);
             for (std::size_t i = 0; i < n; ++i)
@@ -298,15 +310,37 @@ State mirroredToFull(const State& half) {
                 }
         }
         for (std::size_t k = 0; k < half.mirrorI.size(); ++k) {
-            const unsigned through = generatingMask(half.mirrorImage[k]);
+            const unsigned through = generatingMask(half.mirrorImage[k] & unfold), stays = half.mirrorImage[k] & ~unfold;
             const std::int32_t i = half.mirrorI[k], j = half.mirrorJ[k];
             for (unsigned m : copies) {
-                const std::int32_t a = fullSphere[m][i], b = fullSphere[m ^ through][j];
+                std::int32_t a = fullSphere[m][i], b = fullSphere[m ^ through][j];
                 if (i == j && a > b) continue; // a sphere and its own image: one pair, met from both sides
                 const MirrorImage image(settings, m);
-                pairs.push_back({a, b, image.vector(half.mirrorShear[k]), image.vector(half.mirrorForce[k]), Vec3::Zero(),
-                                 -1, half.mirrorTouching[k]});
+                Vec3 shear = image.vector(half.mirrorShear[k]), force = image.vector(half.mirrorForce[k]);
+                if (stays == 0) {
+                    pairs.push_back({a, b, shear, force, Vec3::Zero(), -1, half.mirrorTouching[k]});
+                    continue;
+                }
+                if (a > b) {
+                    // the same contact seen from b, reflected through the planes that stay: b meets a's image
+                    const MirrorImage back(settings, stays);
+                    std::swap(a, b);
+                    shear = -back.vector(shear);
+                    force = -back.vector(force);
+                }
+                kept.push_back({a, b, static_cast<std::uint8_t>(stays), shear, force, half.mirrorTouching[k]});
             }
+        }
+        std::sort(kept.begin(), kept.end(), [](const KeptMirrorPair& x, const KeptMirrorPair& y) {
+            return std::tie(x.i, x.j, x.image) < std::tie(y.i, y.j, y.image);
+        });
+        for (const KeptMirrorPair& pair : kept) {
+            out.mirrorI.push_back(pair.i);
+            out.mirrorJ.push_back(pair.j);
+            out.mirrorImage.push_back(pair.image);
+            out.mirrorShear.push_back(pair.shear);
+            out.mirrorForce.push_back(pair.force);
+            out.mirrorTouching.push_back(pair.touching);
         }
         for (FullPair& pair : pairs)
             if (pair.a > pair.b) {
@@ -374,7 +408,7 @@ State mirroredToFull(const State& half) {
     out.settings = full;
     // the ledger starts afresh in the full scene (what the model exchanged is half of it, or a quarter)
     clearLedger(out);
-    validateState(out, "full scene from the mirrored model");
+    validateState(out, full.mirrored() ? "model unfolded at some of its mirror planes" : "full scene from the mirrored model");
     return out;
 }
 

@@ -70,6 +70,9 @@ void storeSleeper(const SleeperRecord& record, std::map<std::string, std::vector
 /// the whole sleeper's clump, both rail seats' fasteners, and the frame at creation of the joined body.
 /// A state without mirror planes comes back as it is.
 std::pair<core::State, SleeperRecord> wholeScene(const core::State& model, const SleeperRecord& sleeper);
+/// As wholeScene, unfolding only the mirror planes of `planes` (core::unfoldMirrorPlanes): the sleeper
+/// stays cut by the others.
+std::pair<core::State, SleeperRecord> unfoldScene(const core::State& model, const SleeperRecord& sleeper, unsigned planes);
 /// InputError naming `where` when the stage holds no sleeper.
 SleeperRecord loadSleeper(const std::map<std::string, std::vector<double>>& numbers, const std::string& where);
 

@@ -141,4 +141,13 @@ struct MirrorImage {
     Vec3 pseudoVector(const Vec3& w) const { return det * sign.cwiseProduct(w); }
 };
 
+/// The sets of mirror planes within `mask` (its sub-masks), in increasing order, the empty set first:
+/// the images of a part that the planes of `mask` cut, the part itself first.
+inline std::vector<unsigned> mirrorSubsets(unsigned mask) {
+    std::vector<unsigned> out;
+    for (unsigned m = 0; m < 64; ++m)
+        if ((m & ~mask) == 0) out.push_back(m);
+    return out;
+}
+
 } // namespace bdem::core

@@ -420,6 +420,10 @@ State keepSpheres(const State& state, const std::vector<bool>& keep);
 /// g + k (max group + 1); a cut body keeps its group. The energy ledger starts afresh. A state without
 /// mirror planes comes back unchanged.
 State mirroredToFull(const State& model);
+/// As mirroredToFull, for the planes of `planes` only: the others stay mirror planes of the result, and a
+/// clump they cut stays cut by them (the parts that the unfolded planes cut become one part). Both
+/// planes of an axis or neither (together they are one periodic axis); InputError otherwise.
+State unfoldMirrorPlanes(const State& model, unsigned planes);
 
 /// Keep the clumps where keep[c] is true (every clump column; the spheres' clump index is renumbered,
 /// members of dropped clumps become free spheres with clump -1).
