@@ -388,6 +388,7 @@ void Simulation::ensureReady() {
         meanRadius = st_.radius.empty() ? 0.0 : meanRadius / static_cast<double>(st_.radius.size());
         st_.skin = st_.settings.neighbourSkin > 0 ? st_.settings.neighbourSkin : 0.2 * meanRadius;
     }
+    rowWritten_.assign(st_.radius.size(), 0);
     freeSpheres_.clear();
     for (std::size_t s = 0; s < st_.radius.size(); ++s)
         if (st_.clump[s] < 0) freeSpheres_.push_back(static_cast<std::int32_t>(s));

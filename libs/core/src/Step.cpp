@@ -83,6 +83,7 @@ void Simulation::computePairForces() {
     // a unit vector, not an index: indexing d by a runtime axis would keep it out of registers
     const Vec3 periodicUnit = st_.settings.periodic() ? Vec3(Vec3::Unit(st_.settings.periodicAxis)) : Vec3(Vec3::Zero());
     const bool vectorLaw = vectorKernel_;
+    rowWritten_.resize(st_.radius.size()); // sized when the scene was made ready: a no-op
 
 #pragma omp parallel num_threads(threads)
     {
@@ -252,6 +253,7 @@ void Simulation::computePairForces() {
             }
             st_.force[row.i] = row.fi;
             st_.torque[row.i] = row.ti;
+            rowWritten_[row.i] = 1;
             if constexpr (kEnergy) {
                 st_.accFriction[row.i] += row.tally.friction;
                 st_.accDashpot[row.i] += row.tally.dashpot;
@@ -259,9 +261,23 @@ void Simulation::computePairForces() {
             }
         };
 
+        // a row without lanes: only its walls can add anything
+        const auto rowWithoutLanes = [&](std::size_t i) {
+            if (st_.wallStart[i] == st_.wallStart[i + 1]) {
+                rowWritten_[i] = 0;
+                return;
+            }
+            Row row = beginRow(i);
+            endRow(row);
+        };
+
         const auto [rowBegin, rowEnd] = rowsOf(forceSplit_, t, omp_get_num_threads());
         if (!vectorLaw) {
             for (std::size_t i = rowBegin; i < rowEnd; ++i) {
+                if (st_.pairStart[i] == st_.pairStart[i + 1]) {
+                    rowWithoutLanes(i);
+                    continue;
+                }
                 Row row = beginRow(i);
                 for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) scalarPair(row, p);
                 endRow(row);
@@ -329,13 +345,14 @@ void Simulation::computePairForces() {
                 lanes::lawOnLanes<kDashpot, kEnergy, kBonds>(scratch.block, packed, dt, avx2Kernel_);
                 // 4. each row takes its lanes' results in pair order, as the scalar kernel adds them; the
                 // lanes of a contact that opens or a bond that breaks go to the scalar law instead
-                std::size_t next = chunkBegin;
-                Row row = beginRow(next);
+                std::size_t next = chunkBegin; // the first row of the chunk not begun yet
+                Row row{};
                 for (std::size_t k = 0; k < used; ++k) {
                     const std::size_t i = static_cast<std::size_t>(scratch.laneRow[k]);
-                    while (next < i) {
-                        endRow(row);
-                        row = beginRow(++next);
+                    if (next <= i) {
+                        if (next > chunkBegin) endRow(row);
+                        while (next < i) rowWithoutLanes(next++);
+                        row = beginRow(next++);
                     }
                     const int p = scratch.lanePair[k];
                     const std::int32_t j = st_.pairJ[p];
@@ -373,11 +390,8 @@ void Simulation::computePairForces() {
                         if constexpr (kDashpot) row.tally.dashpot += get(DashpotWork);
                     }
                 }
-                endRow(row);
-                while (++next < chunkEnd) {
-                    row = beginRow(next);
-                    endRow(row);
-                }
+                if (next > chunkBegin) endRow(row);
+                while (next < chunkEnd) rowWithoutLanes(next++);
                 chunkBegin = chunkEnd;
             }
         }
@@ -404,6 +418,13 @@ void Simulation::computeMirrorForces() {
     const double dt = st_.timeStep;
     const double maxOverlap = st_.settings.maxOverlapRatio;
     OverlapAlarm& alarm = alarms_.front();
+    // a sphere whose row wrote nothing this step (no pair, no wall) starts from zero here
+    const auto takeOverRow = [&](std::size_t s) {
+        if (rowWritten_[s]) return;
+        st_.force[s].setZero();
+        st_.torque[s].setZero();
+        rowWritten_[s] = 1;
+    };
     for (std::size_t k = 0; k < st_.mirrorI.size(); ++k) {
         const std::int32_t i = st_.mirrorI[k], j = st_.mirrorJ[k];
         const MirrorImage image(st_.settings, st_.mirrorImage[k]);
@@ -442,9 +463,11 @@ void Simulation::computeMirrorForces() {
         const Vec3 f = slidingContact<kDashpot, kEnergy>(nrm, overlap, vRel, spin, law, rootEffectiveMass, dt, shear,
                                                           shearTotal, tally);
         const Vec3 moment = nrm.cross(shearTotal);
+        takeOverRow(static_cast<std::size_t>(i));
         st_.force[i] += f;
         contact::addScaled(st_.torque[i], ai, moment);
         if (!self) {
+            takeOverRow(static_cast<std::size_t>(j));
             st_.force[j] -= image.vector(f);
             st_.torque[j] += image.pseudoVector(aj * moment);
         }
@@ -471,7 +494,11 @@ void Simulation::gatherAndIntegrate(bool keepPrevious) {
     {
     const auto [rowBegin, rowEnd] = rowsOf(gatherSplit_, omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t j = rowBegin; j < rowEnd; ++j) {
-        Vec3 f = st_.force[j], t = st_.torque[j];
+        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+        if (rowWritten_[j]) {
+            f = st_.force[j];
+            t = st_.torque[j];
+        }
         for (int q = revStart_[j]; q < revStart_[j + 1]; ++q) {
             const std::int32_t p = revPair_[q];
             f -= st_.pairForce[p];

@@ -334,6 +334,10 @@ private:
     std::vector<std::vector<std::int32_t>> bondPartners_; ///< per sphere: bonded partners j > i
     std::vector<std::int32_t> revStart_, revPair_; ///< per sphere j: pairs (i, j) with i < j
     std::vector<std::size_t> forceSplit_, gatherSplit_; ///< work-balanced row blocks per thread
+    /// Per sphere, this step: 1 when the pair pass wrote its force and torque. A row with no lane and no
+    /// wall to add (most spheres of a loose bed) writes neither, and the gather takes zero for it, which
+    /// is what the row would have written: two memory streams fewer for a free sphere.
+    std::vector<std::uint8_t> rowWritten_;
     /// Periodic axis only (empty otherwise): per pair, the whole periods between j's image and i's
     /// (subtracted from xj - xi); per sphere, the periods its position was outside the base one at the
     /// last rebuild [m]. Both are fixed between rebuilds and derived again on loading.
