@@ -37,6 +37,11 @@ const config::Schema& runCyclicDict() {
             .choice("load.spectrum", "formula", {"formula", "table"},
                     "formula: F(t) above; table: force per fastener from constant/load.csv (time [s], force [N], "
                     "downward negative), held at its last value")
+            .choice("sleeper.restraint", "rails", {"rails", "free"},
+                    "rails: the sleeper moves as the rails fastened to it let it: it sinks and tilts about the "
+                    "track axis, but neither moves along or across the track nor turns about its own long axis or "
+                    "the vertical; free: all six degrees of freedom, as a loose block (a sleeper narrower than it "
+                    "is tall rolls over)")
             .real("run.damping", 0.157, halfOpen(0, 1), "local damping (0.157: about 5 % of critical) [-]")
             .real("run.timeStepSafety", defaults.timeStepSafety, openRange(0, 1), "time step as a fraction of the critical one [-]")
             .choice("creep.baseline", "zeroLoad", {"zeroLoad", "none"},
@@ -94,6 +99,7 @@ ballast::CyclicSettings readSettings(tool::Context& ctx, const geometry::BedSect
     } else {
         s.load = ballast::FastenerLoad::sine(perFastener, s.frequency);
     }
+    s.sleeperDofs = d.choice<unsigned>("sleeper.restraint", {{"rails", s.sleeperDofs}, {"free", core::FreeDofs}});
     s.damping = d.real("run.damping");
     s.timeStepSafety = d.real("run.timeStepSafety");
     s.samplesPerCycle = static_cast<int>(d.integer("output.samplesPerCycle"));

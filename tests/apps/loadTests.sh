@@ -9,6 +9,7 @@
 #     bit for bit, and the net settlement is the loaded one less it;
 #   - a breakage zone keeps the particles outside it rigid and writes them back as clusters; a zone with no
 #     particle is refused;
+#   - the rails hold the sleeper's roll and yaw (sleeper.restraint = rails), free they do not;
 #   - the applied load in samples.csv is the formula's; analyseBreakage counts what the engine's
 #     per-mode counters say (the quasi-static floor balance is tests/unit/ballast/LoadTestsTest.cpp);
 #   - the lateral resistance parts sum to the push force, and halving the rate moves it by less than 20 %;
@@ -117,6 +118,23 @@ awk -F, -v f0=350 -v f=$frequency -v t0="$(awk -F, -v f=$frequency 'NR==2 {print
   'NR > 1 { t = $1 - t0; want = f0 * (-1 - sin(2 * 3.141592653589793 * f * t - 3.141592653589793 / 2));
             d = $3 - want; if (d < 0) d = -d; if (d > 1e-6 * f0) bad++; if ($4 != 4 * $3) bad++ }
        END { exit bad > 0 }' postProcessing/runCyclic/samples.csv || fail "the load column is not F0 (-1 - sin(2 pi f t - pi/2))"
+
+# the rails hold the sleeper's roll about its long axis (x) and its yaw, not its tilt about the track axis;
+# free (a loose block) it turns about every axis
+# (the rotation is read from quaternions: round-off of 1e-14 rad about the held axes)
+awk -F, 'function abs(v) { return v < 0 ? -v : v }
+         NR > 1 { if (abs($6) > 1e-10 || abs($8) > 1e-10) turned++; if (abs($7) > 1e-6) tilted++ }
+         END { exit !(turned == 0 && tilted > 0) }' \
+  postProcessing/runCyclic/samples.csv || fail "under sleeper.restraint = rails the sleeper turned about x or z, or never tilted about y"
+mv postProcessing/runCyclic postProcessing/runCyclic.rails
+mv stages/runCyclic stages/runCyclic.rails
+"${cyclic[@]}" -set load.cycles=1 -set creep.baseline=none -set sleeper.restraint=free > log.free 2>&1 || fail "the free-sleeper run failed: $(tail -5 log.free)"
+awk -F, 'function abs(v) { return v < 0 ? -v : v }
+         NR > 1 { if (abs($6) > 1e-6) rolled++; if (abs($8) > 1e-6) yawed++ } END { exit !(rolled > 0 && yawed > 0) }' \
+  postProcessing/runCyclic/samples.csv || fail "under sleeper.restraint = free the sleeper never turned about x and z"
+rm -rf postProcessing/runCyclic stages/runCyclic
+mv postProcessing/runCyclic.rails postProcessing/runCyclic
+mv stages/runCyclic.rails stages/runCyclic
 
 # breakage analysis counts the engine's break records as the run's per-mode counters do
 "$bin/analyseBreakage" -case . "${test[@]}" > log.analyseBreakage 2>&1 || fail "analyseBreakage failed"

@@ -2,6 +2,7 @@
 // load, an off-centre load tilts the body the way its torque says, the load's work closes the energy
 // balance, and a run interrupted by save and load continues bit for bit.
 #include "SceneHelpers.h"
+#include "bdem/base/Error.h"
 #include "bdem/core/State.h"
 
 #include <gtest/gtest.h>
@@ -104,4 +105,86 @@ TEST(ClumpLoad, SaveAndLoadContinueBitForBit) {
         EXPECT_EQ(resumed.velocities()[i], straight.sim.velocities()[i]);
     }
     EXPECT_EQ(resumed.walls()[0].force, straight.sim.walls()[0].force);
+}
+
+namespace {
+
+/// An asymmetric body (three unequal spheres off a line) in free space: its inertia couples the axes, so
+/// a torque about one world axis turns a free body about others too.
+int addAsymmetricBody(core::Simulation& sim) {
+    core::Settings s = settings();
+    s.trackEnergy = true;
+    sim.setSettings(s);
+    const int m = sim.addMaterial(material(1e7, 1e7, 0.5));
+    return sim.addClump({Vec3(0, 0, 0), Vec3(0.03, 0.005, 0), Vec3(0.01, 0.025, 0.012)}, {0.02, 0.012, 0.009}, m);
+}
+
+} // namespace
+
+// The rails' hold on a sleeper: rotation about two world axes held, free about the third. The body must
+// turn about that axis alone at tau_a / I_aa (I_aa constant while it does), whatever the torque about the
+// held axes, and the energy balance must close with the held axes' reaction doing no work.
+TEST(ClumpLoad, TwoHeldRotationAxesLeaveAPlanarRotationAboutTheThird) {
+    const Vec3 torque(0.3e-4, 1.0e-4, -0.2e-4);
+    const double dt = 1e-5;
+    const int n = 20000;
+    core::Simulation held, free;
+    const int c = addAsymmetricBody(held);
+    addAsymmetricBody(free);
+    // it spins about every axis when the hold begins: the held components go, the free one stays
+    held.setClumpVelocity(c, Vec3::Zero(), Vec3(3.0, 0.5, -2.0));
+    held.setClumpDofs(c, core::HoldRotationX | core::HoldRotationZ);
+    EXPECT_EQ(held.clumpAngularVelocity(c), Vec3(0, 0.5, 0));
+    for (core::Simulation* sim : {&held, &free}) {
+        sim->setClumpExternalLoad(c, Vec3::Zero(), torque);
+        sim->setTimeStep(dt);
+    }
+    const core::Quat start = held.clumpOrientation(c);
+    const core::Mat3 rotation = start.toRotationMatrix();
+    const double inertiaYY = (rotation * held.clumpPrincipalInertia(c).asDiagonal() * rotation.transpose())(1, 1);
+    held.step(n);
+    free.step(n);
+    const Eigen::AngleAxisd turn(held.clumpOrientation(c) * start.conjugate());
+    EXPECT_LT(std::abs(std::abs(turn.axis().y()) - 1.0), 1e-12);
+    // leapfrog under a constant angular acceleration a from w0: w after k steps w0 + k a dt, so the
+    // angle is w0 n dt + a dt^2 n (n + 1) / 2
+    const double a = torque.y() / inertiaYY;
+    const double expected = 0.5 * n * dt + a * dt * dt * n * (n + 1) / 2.0;
+    EXPECT_NEAR(turn.angle() * turn.axis().y() / expected, 1.0, 1e-9);
+    EXPECT_NEAR(held.clumpAngularVelocity(c).y() / (0.5 + a * n * dt), 1.0, 1e-9);
+    const core::EnergyLedger e = held.energy();
+    // the ledger takes a clump's rotational energy at the half step, so its balance is open by about one
+    // step's work; the reaction about the held axes, had it done work, would open it by far more
+    const double stepWork = std::abs(torque.y() * held.clumpAngularVelocity(c).y()) * dt;
+    ASSERT_GT(std::abs(e.boundaryWork), 1e4 * stepWork);
+    EXPECT_LT(std::abs(e.residual()), 2 * stepWork);
+    // without the hold the same torque turns the body about other axes too
+    const Eigen::AngleAxisd freeTurn(free.clumpOrientation(c) * start.conjugate());
+    EXPECT_LT(std::abs(freeTurn.axis().y()), 0.99);
+}
+
+TEST(ClumpLoad, ARotationHeldAboutOneAxisOnlyIsRefusedAndHoldsAreSaved) {
+    core::Simulation sim;
+    const int c = addAsymmetricBody(sim);
+    EXPECT_THROW(sim.setClumpDofs(c, core::HoldRotationY), InputError);
+    sim.setClumpDofs(c, core::FixX | core::HoldRotationX | core::HoldRotationY);
+    sim.setClumpExternalLoad(c, Vec3(1e-3, 1e-3, 0), Vec3(1e-4, 2e-4, 3e-4));
+    sim.setTimeStep(1e-5);
+    const double x0 = sim.clumpPosition(c).x();
+    sim.step(500);
+    core::Simulation resumed;
+    resumed.loadState(sim.saveState());
+    EXPECT_EQ(resumed.saveState().clumpDofs, sim.saveState().clumpDofs);
+    sim.step(500);
+    resumed.setClumpExternalLoad(c, Vec3(1e-3, 1e-3, 0), Vec3(1e-4, 2e-4, 3e-4));
+    resumed.step(500);
+    EXPECT_EQ(resumed.clumpOrientation(c).coeffs(), sim.clumpOrientation(c).coeffs());
+    EXPECT_EQ(resumed.clumpPosition(c), sim.clumpPosition(c));
+    EXPECT_EQ(sim.clumpPosition(c).x(), x0);
+    EXPECT_GT(sim.clumpAngularVelocity(c).z(), 0.0);
+    EXPECT_EQ(sim.clumpAngularVelocity(c).head<2>(), Eigen::Vector2d::Zero());
+    // a saved state that holds one axis only is damaged
+    core::State bad = sim.saveState();
+    bad.clumpDofs[c] = core::HoldRotationZ;
+    EXPECT_THROW(core::Simulation().loadState(bad), InputError);
 }

@@ -342,7 +342,7 @@ private:
         e.threads = settings_.threads;
         e.trackEnergy = true;
         sim_.setSettings(e);
-        sim_.setClumpDofs(sleeper_.clump, core::FreeDofs);
+        sim_.setClumpDofs(sleeper_.clump, settings_.sleeperDofs);
         sim_.setAutomaticTimeStep(settings_.timeStepSafety);
         // fastener arms in the body frame of the clump as built, and the share of each fastener's load that
         // the model's part of the sleeper carries: a fastener on a mirror plane that cuts the sleeper (a

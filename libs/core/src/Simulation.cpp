@@ -302,7 +302,29 @@ void Simulation::setClumpVelocity(int c, const Vec3& velocity, const Vec3& angul
 
 void Simulation::setClumpDofs(int c, unsigned mask) {
     requireIndex(static_cast<std::size_t>(c), st_.clumpMass.size(), "clump");
-    st_.clumpDofs[c] = static_cast<std::uint8_t>(mask & FixAll);
+    const unsigned held = heldRotationAxes(mask);
+    if (std::popcount(held) == 1)
+        throw InputError("engine", "clump " + std::to_string(c) + " dofs", std::to_string(mask),
+                         "hold the rotation about two world axes or about none");
+    const double before = freeKineticEnergyOfClump(c);
+    st_.clumpDofs[c] = static_cast<std::uint8_t>(mask & AllDofBits);
+    if (held == 0 || (mask & FixRotation)) return;
+    Vec3 spin = st_.clumpSpin[c];
+    for (int k = 0; k < 3; ++k)
+        if (held & (1u << k)) spin[k] = 0;
+    const Mat3 rotation = st_.clumpOrientation[c].toRotationMatrix();
+    st_.clumpSpin[c] = spin;
+    st_.clumpAngularMomentum[c] = rotation * st_.clumpInertia[c].cwiseProduct(rotation.transpose() * spin);
+    placeClumpMembers(c);
+    if (st_.energyStarted) st_.boundaryWork += freeKineticEnergyOfClump(c) - before;
+}
+
+unsigned Simulation::clumpFreeRotationAxes(std::size_t c) const {
+    const unsigned cut = st_.clumpMirrorCut[c], cutAxes = (cut | (cut >> 3)) & 7u;
+    unsigned axes = 7u & ~heldRotationAxes(st_.clumpDofs[c]);
+    // the symmetric body keeps only the rotation about a single cut plane's normal
+    if (cutAxes) axes &= std::popcount(cutAxes) == 1 ? cutAxes : 0u;
+    return axes;
 }
 
 void Simulation::setClumpMirrorCut(int c, unsigned planes) {

@@ -7,6 +7,7 @@
 #include "bdem/core/Simulation.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <stdexcept>
 #include <tuple>
@@ -168,6 +169,9 @@ void checkStructure(const State& s, const std::string& source) {
             if (s.clump[k] != static_cast<std::int32_t>(c))
                 failStructure(source, "table 'spheres', column 'clump', row " + std::to_string(k) + ": is " +
                                           std::to_string(s.clump[k]) + " inside the members of clump " + std::to_string(c));
+        if (std::popcount(heldRotationAxes(s.clumpDofs[c])) == 1)
+            failStructure(source, "table 'clumps', column 'dofs', row " + std::to_string(c) +
+                                      ": holds the rotation about one axis only (two or none)");
     }
     for (std::size_t k = 0; k < n; ++k)
         if (s.clump[k] >= 0 && (k < static_cast<std::size_t>(s.clumpBegin[s.clump[k]]) ||

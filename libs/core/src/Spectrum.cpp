@@ -45,14 +45,16 @@ SpectralStep Simulation::spectralTimeStep(int maxIterations, double tolerance) {
             if (fixed[b] & (1u << k)) m.u[k] = 0;
         if (fixed[b] & FixRotation) m.theta.setZero();
         if (b < n) return;
-        // a clump cut by mirror planes moves only as its symmetric body can (see integrateClumps)
+        // a clump cut by mirror planes moves only as its symmetric body can, and held axes do not turn
+        // (see integrateClumps)
         const unsigned cut = st_.clumpMirrorCut[b - n], axes = (cut | (cut >> 3)) & 7u;
-        if (!axes) return;
         for (int k = 0; k < 3; ++k)
             if (axes & (1u << k)) m.u[k] = 0;
-        const double keep = std::popcount(axes) == 1 ? m.theta[std::countr_zero(axes)] : 0.0;
+        const unsigned spin = clumpFreeRotationAxes(b - n);
+        if (spin == 7u) return;
+        const double keep = std::popcount(spin) == 1 ? m.theta[std::countr_zero(spin)] : 0.0;
         m.theta.setZero();
-        if (keep != 0) m.theta[std::countr_zero(axes)] = keep;
+        if (keep != 0) m.theta[std::countr_zero(spin)] = keep;
     };
     std::vector<Mat3> clumpInverseInertia(clumps), clumpInertia(clumps);
     for (std::size_t c = 0; c < clumps; ++c) {

@@ -613,12 +613,13 @@ void Simulation::integrateClumps(bool keepPrevious) {
         const unsigned cutAxes = (cutPlanes | (cutPlanes >> 3)) & 7u;
         for (int k = 0; k < 3; ++k)
             if (cutAxes & (1u << k)) vNew[k] = 0; // the body is symmetric about the plane: it stays on it
-        if (cutAxes && !(dofs & FixRotation)) {
-            // Of the symmetric body's rotations only the one about a single cut plane's normal is left;
-            // about a fixed axis the rotation is planar: I_aa dw/dt = t_a, exactly integrated in angle.
+        const unsigned spinAxes = clumpFreeRotationAxes(c);
+        if (spinAxes != 7u && !(dofs & FixRotation)) {
+            // Held axes, or the symmetry of a cut body, leave one rotation or none; about a fixed axis the
+            // rotation is planar: I_aa dw/dt = t_a, exactly integrated in angle.
             wNew.setZero();
-            if (std::popcount(cutAxes) == 1) {
-                const int axis = std::countr_zero(cutAxes);
+            if (std::popcount(spinAxes) == 1) {
+                const int axis = std::countr_zero(spinAxes);
                 const Mat3 rotation = q.toRotationMatrix();
                 const Mat3 inertia = rotation * (clumpScale(c) * st_.clumpInertia[c]).asDiagonal() * rotation.transpose();
                 wNew[axis] = w[axis] + dt * (t[axis] + dampingTorque[axis]) / inertia(axis, axis);

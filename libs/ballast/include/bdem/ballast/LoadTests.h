@@ -3,7 +3,7 @@
 //
 // Cyclic loading (runCyclic): a vertical force at each of the four fastener points, the reference
 // study's F(t) = F0 (-1 - sin(2 pi f t - pi/2)) (downward negative: zero at every whole cycle, -2 F0 at
-// every half cycle) or a tabulated spectrum, with the sleeper free and local damping 0.157. Time series,
+// every half cycle) or a tabulated spectrum, with the sleeper held as the rails hold it and local damping 0.157. Time series,
 // settlement at the unloaded point of every cycle, monitor particles, snapshots and checkpoints.
 //
 // Lateral push (pushLateral): the sleeper driven along its length at a constant rate, rotation and the
@@ -48,6 +48,11 @@ struct CyclicSettings {
     double frequency = 20.0; ///< sets the cycle length (also with a table) [Hz]
     FastenerLoad load = FastenerLoad::sine(70e3, frequency); ///< per fastener: 70 kN, the reference study's
     int cycles = 100;
+    /// The sleeper's degrees of freedom during the load (core::DofMask). The default is what the rails
+    /// fastened to it leave: no motion along or across the track, no turning about its own long axis or
+    /// about the vertical; it sinks and tilts about the track axis (a hanging end) freely. FreeDofs lets
+    /// it move as a loose block, which a sleeper narrower than it is tall does by rolling over.
+    unsigned sleeperDofs = core::FixX | core::FixY | core::HoldRotationX | core::HoldRotationZ;
     double damping = std::numeric_limits<double>::quiet_NaN(); ///< no default: runCyclic's run.damping is the one
     double timeStepSafety = 0.5;
     int samplesPerCycle = 50;

@@ -135,6 +135,8 @@ public:
     void setSphereVelocity(int sphere, const Vec3& velocity, const Vec3& angularVelocity);
     void setSphereDofs(int sphere, unsigned fixedMask);
     void setClumpVelocity(int clump, const Vec3& velocity, const Vec3& angularVelocity);
+    /// DofMask bits; the held rotation axes (two or none; InputError for one) take the clump's spin about
+    /// them away at once, the kinetic energy it had there counted as boundary work.
     void setClumpDofs(int clump, unsigned fixedMask);
     /// Declare clump c the kept part of a body that the mirror planes `planes` (Settings::mirrorPlanes
     /// bits) cut: it meets no image of itself through them, and moves only as the symmetric body can
@@ -255,6 +257,9 @@ private:
 
     void ensureReady();
     void checkMirrorScene() const;
+    /// The world axes (bits 0..2) clump c turns about when its rotation is not prescribed: all three, one
+    /// (a planar rotation) or none, as its held axes and the mirror planes that cut it leave them.
+    unsigned clumpFreeRotationAxes(std::size_t c) const;
     /// Contact, weight and external load on clump c, less what a mirror plane that cuts it holds.
     Vec3 clumpUnbalancedForce(std::size_t c) const;
     /// Per body, the sum over its contacts and bonds of the bound on each one's largest eigenvalue.

@@ -253,7 +253,7 @@ void forEachColumn(State& s, Visit&& visit) {
     visit(Column<Vec3>{{"externalForce", T::Clumps, "N"}, s.clumpExternalForce});
     visit(Column<Vec3>{{"externalTorque", T::Clumps, "N m"}, s.clumpExternalTorque});
     visit(Column<Quat>{{"orientation", T::Clumps, "-"}, s.clumpOrientation});
-    visit(Column<std::uint8_t>{{"dofs", T::Clumps, "-", C::AtMost, {}, {}, FixAll}, s.clumpDofs});
+    visit(Column<std::uint8_t>{{"dofs", T::Clumps, "-", C::AtMost, {}, {}, AllDofBits}, s.clumpDofs});
     visit(Column<std::int32_t>{{"firstMember", T::Clumps, "-", C::IndexOf, {}, T::Spheres}, s.clumpBegin});
     visit(Column<std::int32_t>{{"endMember", T::Clumps, "-", C::Any}, s.clumpEnd}); // checked with firstMember
     visit(Column<std::uint8_t>{{"mirrorCut", T::Clumps, "-", C::AtMost, {}, {}, 63}, s.clumpMirrorCut});

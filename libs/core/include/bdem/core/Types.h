@@ -12,6 +12,10 @@ using Quat = Eigen::Quaterniond;
 
 /// Which degrees of freedom of a body are held at their prescribed velocity (kinematic) instead of
 /// being integrated from forces. Bit 0..2: translation x, y, z; bit 3: rotation (all three axes).
+/// Bits 4..6 (clumps only): no rotation about the world axis x, y or z, the reaction being whatever
+/// torque it takes, while the body turns freely about the others. Hold two of them (the body turns about
+/// the third, a planar rotation) or none: a single held axis is not a constraint that finite rotations
+/// keep. FixRotation overrides them.
 enum DofMask : unsigned {
     FreeDofs = 0u,
     FixX = 1u,
@@ -19,7 +23,15 @@ enum DofMask : unsigned {
     FixZ = 4u,
     FixTranslation = 7u,
     FixRotation = 8u,
-    FixAll = 15u
+    FixAll = 15u,
+    HoldRotationX = 16u,
+    HoldRotationY = 32u,
+    HoldRotationZ = 64u,
+    HoldRotationAxes = 112u,
+    AllDofBits = 127u
 };
+
+/// The world axes (bits 0..2) about which a clump with these dofs may not rotate.
+inline unsigned heldRotationAxes(unsigned dofs) { return (dofs & HoldRotationAxes) >> 4; }
 
 } // namespace bdem::core
