@@ -291,13 +291,17 @@ void Simulation::setClumpVelocity(int c, const Vec3& velocity, const Vec3& angul
     requireIndex(static_cast<std::size_t>(c), st_.clumpMass.size(), "clump");
     const double before = freeKineticEnergyOfClump(c);
     st_.clumpVelocity[c] = velocity;
-    st_.clumpSpin[c] = angularVelocity;
     if (st_.clumpPreviousVelocity.size() == st_.clumpMass.size()) st_.clumpPreviousVelocity[c] = velocity;
+    replaceClumpSpin(c, angularVelocity, before);
+}
+
+void Simulation::replaceClumpSpin(int c, const Vec3& angularVelocity, double kineticEnergyBefore) {
+    st_.clumpSpin[c] = angularVelocity;
     const Mat3 rotation = st_.clumpOrientation[c].toRotationMatrix();
     const Vec3 omegaBody = rotation.transpose() * angularVelocity;
     st_.clumpAngularMomentum[c] = rotation * st_.clumpInertia[c].cwiseProduct(omegaBody);
     placeClumpMembers(c);
-    if (st_.energyStarted) st_.boundaryWork += freeKineticEnergyOfClump(c) - before;
+    if (st_.energyStarted) st_.boundaryWork += freeKineticEnergyOfClump(c) - kineticEnergyBefore;
 }
 
 void Simulation::setClumpDofs(int c, unsigned mask) {
@@ -312,11 +316,7 @@ void Simulation::setClumpDofs(int c, unsigned mask) {
     Vec3 spin = st_.clumpSpin[c];
     for (int k = 0; k < 3; ++k)
         if (held & (1u << k)) spin[k] = 0;
-    const Mat3 rotation = st_.clumpOrientation[c].toRotationMatrix();
-    st_.clumpSpin[c] = spin;
-    st_.clumpAngularMomentum[c] = rotation * st_.clumpInertia[c].cwiseProduct(rotation.transpose() * spin);
-    placeClumpMembers(c);
-    if (st_.energyStarted) st_.boundaryWork += freeKineticEnergyOfClump(c) - before;
+    replaceClumpSpin(c, spin, before);
 }
 
 unsigned Simulation::clumpFreeRotationAxes(std::size_t c) const {

@@ -260,6 +260,9 @@ private:
     /// The world axes (bits 0..2) clump c turns about when its rotation is not prescribed: all three, one
     /// (a planar rotation) or none, as its held axes and the mirror planes that cut it leave them.
     unsigned clumpFreeRotationAxes(std::size_t c) const;
+    /// Sets clump c's spin (and the angular momentum it means), moves its members along and books the
+    /// change of its kinetic energy from kineticEnergyBefore as boundary work.
+    void replaceClumpSpin(int c, const Vec3& angularVelocity, double kineticEnergyBefore);
     /// Contact, weight and external load on clump c, less what a mirror plane that cuts it holds.
     Vec3 clumpUnbalancedForce(std::size_t c) const;
     /// Per body, the sum over its contacts and bonds of the bound on each one's largest eigenvalue.
