@@ -26,6 +26,8 @@ include(BdemPrecompiled)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# optional: with it the tools also run on several processes (mpirun -np N <tool> -parallel)
+find_package(MPI COMPONENTS CXX)
 
 add_subdirectory(libs)
 add_subdirectory(applications)

@@ -1,5 +1,6 @@
 add_library(bdem_base
   src/Checksum.cpp
+  src/Communicator.cpp
   src/Error.cpp
   src/Log.cpp
   src/Progress.cpp

@@ -4,6 +4,7 @@ add_library(bdem_core
   src/Simulation.cpp
   src/Neighbours.cpp
   src/Step.cpp
+  src/Distributed.cpp
   src/TimeStep.cpp
   src/Spectrum.cpp
   src/EnergyLedger.cpp

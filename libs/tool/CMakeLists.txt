@@ -15,6 +15,10 @@ add_library(bdem::tool ALIAS bdem_tool)
 target_include_directories(bdem_tool PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(bdem_tool PUBLIC bdem::config bdem::caseio bdem::base PRIVATE Boost::program_options)
+if(MPI_CXX_FOUND)
+  target_link_libraries(bdem_tool PRIVATE bdem::parallel)
+  target_compile_definitions(bdem_tool PRIVATE BDEM_HAVE_MPI)
+endif()
 bdem_set_warnings(bdem_tool)
 add_dependencies(bdem_tool bdem_version)
 

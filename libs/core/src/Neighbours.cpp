@@ -1,6 +1,7 @@
 // Linked-cell neighbour search with a Verlet skin. The candidate list is a CSR by the lower sphere index
 // with sorted columns, so contact history carries across rebuilds by merging two sorted rows, and each
 // sphere's row is built by one thread: the result does not depend on the thread count.
+#include "Distribution.h"
 #include "Geometry.h"
 #include "bdem/base/Error.h"
 #include "bdem/core/Simulation.h"
@@ -317,16 +318,22 @@ void Simulation::computePeriodicShifts(const std::vector<Vec3>& atBuild) {
 
 void Simulation::balanceWork() {
     // Costs in rough units of one candidate pair; the split changes no result, only who computes what.
-    const std::size_t n = st_.radius.size();
+    std::size_t first = 0, n = st_.radius.size();
+    if (dist_) {
+        // the threads share this process's block
+        distributeWork();
+        first = dist_->begin();
+        n = dist_->end();
+    }
     const int threads = st_.settings.threads;
     auto split = [&](std::vector<std::size_t>& out, auto&& cost) {
         double total = 0;
-        for (std::size_t s = 0; s < n; ++s) total += cost(s);
+        for (std::size_t s = first; s < n; ++s) total += cost(s);
         out.assign(static_cast<std::size_t>(threads) + 1, n);
-        out[0] = 0;
+        out[0] = first;
         double running = 0;
         int next = 1;
-        for (std::size_t s = 0; s < n && next < threads; ++s) {
+        for (std::size_t s = first; s < n && next < threads; ++s) {
             running += cost(s);
             while (next < threads && running >= total * next / threads) out[next++] = s + 1;
         }
@@ -339,7 +346,9 @@ void Simulation::balanceWork() {
 
 std::pair<std::size_t, std::size_t> Simulation::rowsOf(const std::vector<std::size_t>& split, int t, int nt) const {
     if (static_cast<int>(split.size()) == nt + 1) return {split[t], split[t + 1]};
-    return blockOf(st_.radius.size(), t, nt); // the runtime gave fewer threads than asked: plain blocks
+    // the runtime gave fewer threads than asked: plain blocks of the same rows
+    const auto [begin, end] = blockOf(split.back() - split.front(), t, nt);
+    return {split.front() + begin, split.front() + end};
 }
 
 void Simulation::buildWallCandidates() {

@@ -327,11 +327,7 @@ void Simulation::loadState(const State& s) {
     st_ = s;
     st_.rebaselineEnergy = false;
     const std::size_t n = st_.radius.size();
-    for (const BondBreak& b : st_.breaks) (b.mode == BondState::BrokenShear ? brokenShear_ : brokenTension_)++;
-    bondPartners_.assign(n, {});
-    for (const Bond& b : st_.bonds) bondPartners_[b.i].push_back(b.j);
-    for (std::size_t k = 0; k < n; ++k)
-        if (st_.clump[k] < 0) freeSpheres_.push_back(static_cast<std::int32_t>(k));
+    deriveBondsAndFreeSpheres();
     rebuildLaws();
     if (!s.prepared) {
         // the first step prepares everything, as for a new scene: no history is carried into it from
@@ -351,19 +347,32 @@ void Simulation::loadState(const State& s) {
         clearLedger(st_);
         return;
     }
-    const std::size_t pairs = st_.pairJ.size();
-    revStart_.assign(n + 1, 0);
-    for (std::size_t p = 0; p < pairs; ++p) ++revStart_[st_.pairJ[p] + 1];
-    for (std::size_t k = 0; k < n; ++k) revStart_[k + 1] += revStart_[k];
-    revPair_.resize(pairs);
-    {
-        std::vector<std::int32_t> fill(revStart_.begin(), revStart_.end() - 1);
-        for (std::size_t p = 0; p < pairs; ++p) revPair_[fill[st_.pairJ[p]]++] = static_cast<std::int32_t>(p);
-    }
+    buildReverseIndex();
     computePeriodicShifts(st_.positionAtBuild);
     balanceWork();
     ready_ = true;
     if (s.rebaselineEnergy) rebaselineEnergy();
+}
+
+void Simulation::buildReverseIndex() {
+    const std::size_t n = st_.radius.size(), pairs = st_.pairJ.size();
+    revStart_.assign(n + 1, 0);
+    for (std::size_t p = 0; p < pairs; ++p) ++revStart_[st_.pairJ[p] + 1];
+    for (std::size_t k = 0; k < n; ++k) revStart_[k + 1] += revStart_[k];
+    revPair_.resize(pairs);
+    std::vector<std::int32_t> fill(revStart_.begin(), revStart_.end() - 1);
+    for (std::size_t p = 0; p < pairs; ++p) revPair_[fill[st_.pairJ[p]]++] = static_cast<std::int32_t>(p);
+}
+
+void Simulation::deriveBondsAndFreeSpheres() {
+    const std::size_t n = st_.radius.size();
+    brokenTension_ = brokenShear_ = 0;
+    for (const BondBreak& b : st_.breaks) (b.mode == BondState::BrokenShear ? brokenShear_ : brokenTension_)++;
+    bondPartners_.assign(n, {});
+    for (const Bond& b : st_.bonds) bondPartners_[b.i].push_back(b.j);
+    freeSpheres_.clear();
+    for (std::size_t k = 0; k < n; ++k)
+        if (st_.clump[k] < 0) freeSpheres_.push_back(static_cast<std::int32_t>(k));
 }
 
 State keepSpheres(const State& in, const std::vector<bool>& keep) {

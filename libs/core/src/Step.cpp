@@ -2,6 +2,7 @@
 // a fixed order, central-difference integration, clumps, walls. See Simulation.h for the determinism
 // argument.
 #include "Geometry.h"
+#include "Distribution.h"
 #include "LawLanes.h"
 #include "bdem/base/Error.h"
 #include "bdem/base/Progress.h"
@@ -419,6 +420,9 @@ void Simulation::computeMirrorForces() {
     const double maxOverlap = st_.settings.maxOverlapRatio;
     OverlapAlarm& alarm = alarms_.front();
     // a sphere whose row wrote nothing this step (no pair, no wall) starts from zero here
+    // Shared by several processes, every process computes every mirror pair (they are few) and each
+    // adds the forces to its own spheres only, in the same pair order.
+    const auto own = [&](std::size_t s) { return !dist_ || dist_->owns(s); };
     const auto takeOverRow = [&](std::size_t s) {
         if (rowWritten_[s]) return;
         st_.force[s].setZero();
@@ -463,15 +467,18 @@ void Simulation::computeMirrorForces() {
         const Vec3 f = slidingContact<kDashpot, kEnergy>(nrm, overlap, vRel, spin, law, rootEffectiveMass, dt, shear,
                                                           shearTotal, tally);
         const Vec3 moment = nrm.cross(shearTotal);
-        takeOverRow(static_cast<std::size_t>(i));
-        st_.force[i] += f;
-        contact::addScaled(st_.torque[i], ai, moment);
-        if (!self) {
+        if (own(static_cast<std::size_t>(i))) {
+            takeOverRow(static_cast<std::size_t>(i));
+            st_.force[i] += f;
+            contact::addScaled(st_.torque[i], ai, moment);
+        }
+        if (!self && own(static_cast<std::size_t>(j))) {
             takeOverRow(static_cast<std::size_t>(j));
             st_.force[j] -= image.vector(f);
             st_.torque[j] += image.pseudoVector(aj * moment);
         }
         st_.mirrorForce[k] = f;
+        if (!own(static_cast<std::size_t>(i))) continue;
         if constexpr (kEnergy) {
             st_.accFriction[i] += share * tally.friction;
             st_.accDashpot[i] += share * tally.dashpot;
@@ -577,8 +584,11 @@ void Simulation::integrateClumps(bool keepPrevious) {
     const Vec3 g = st_.settings.gravity;
     const double halfSkin2 = 0.25 * st_.skin * st_.skin;
     bool rebuild = false, broken = false;
+    const std::vector<std::int32_t>* only = dist_ ? &dist_->clumpsToIntegrate : nullptr;
+    const std::size_t bodies = only ? only->size() : clumps;
 #pragma omp parallel for schedule(static) num_threads(st_.settings.threads) reduction(|| : rebuild, broken)
-    for (std::size_t c = 0; c < clumps; ++c) {
+    for (std::size_t item = 0; item < bodies; ++item) {
+        const std::size_t c = only ? static_cast<std::size_t>((*only)[item]) : item;
         const Vec3 centre = st_.clumpPosition[c];
         Vec3 f = Vec3::Zero(), t = Vec3::Zero();
         for (int s = st_.clumpBegin[c]; s < st_.clumpEnd[c]; ++s) {
@@ -690,6 +700,7 @@ void Simulation::integrateClumps(bool keepPrevious) {
 
 void Simulation::updateWalls() {
     if (st_.walls.empty()) return;
+    if (dist_ && dist_->wallsMove) shareWallContactForces();
     for (Wall& wall : st_.walls) wall.force.setZero();
     for (std::size_t k = 0; k < st_.wallContactWall.size(); ++k)
         st_.walls[st_.wallContactWall[k]].force += st_.wallContactForce[k];
@@ -725,6 +736,13 @@ void Simulation::step(std::int64_t count) {
     }
     if (!(st_.timeStep > 0))
         throw InputError("engine: the time step is not set; call setTimeStep with a value below the critical one");
+    if (lawsDirty_) rebuildLaws();
+    if (leadsParallelRun()) leadParallelSteps(count);
+    else advance(count);
+    addSphereSteps(static_cast<double>(count) * static_cast<double>(st_.radius.size()));
+}
+
+void Simulation::advance(std::int64_t count) {
     const bool bonds = !st_.bonds.empty();
     const bool dashpot = anyDashpot_;
     const bool energyOn = st_.settings.trackEnergy;
@@ -751,6 +769,7 @@ void Simulation::step(std::int64_t count) {
     };
     for (std::int64_t k = 0; k < count; ++k) {
         if (st_.rebuildPending) {
+            if (dist_) shareState(false); // every process builds the same tables from the whole state
             buildNeighbours();
             st_.rebuildPending = false;
             refreshTimeStep();
@@ -762,14 +781,20 @@ void Simulation::step(std::int64_t count) {
                      st_.clumpExternalTorque[clump]);
             book(Phase::Loads);
         }
+        if (dist_) {
+            shareLoads();
+            exchangeGhosts();
+        }
         (this->*kernel)();
         book(Phase::PairForces);
         if (mirrorKernel) {
             (this->*mirrorKernel)();
             book(Phase::MirrorPairs);
         }
+        if (dist_) exchangeCrossPairs();
         const bool keepPrevious = energyOn && (k + 1 == count || (st_.steps + 1) % st_.settings.guardInterval == 0);
         gatherAndIntegrate(keepPrevious);
+        if (dist_) shareSharedClumpMembers();
         book(Phase::Integrate);
         if (!st_.clumpMass.empty()) {
             integrateClumps(keepPrevious);
@@ -782,11 +807,14 @@ void Simulation::step(std::int64_t count) {
         st_.time += st_.timeStep;
         ++st_.steps;
         if (keepPrevious) st_.previousKeptAt = st_.steps;
+        if (dist_) reduceStepFlags();
         checkGuardsAfterStep();
-        if (energyOn && st_.steps % st_.settings.guardInterval == 0) checkEnergyGuard();
+        if (energyOn && st_.steps % st_.settings.guardInterval == 0) {
+            if (dist_) shareState(false);
+            checkEnergyGuard();
+        }
         book(Phase::Guards);
     }
-    addSphereSteps(static_cast<double>(count) * static_cast<double>(st_.radius.size()));
 }
 
 } // namespace bdem::core

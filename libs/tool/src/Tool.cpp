@@ -1,10 +1,15 @@
 #include "bdem/tool/Tool.h"
 
+#include "bdem/base/Communicator.h"
 #include "bdem/base/Error.h"
 #include "bdem/base/Log.h"
 #include "bdem/base/Progress.h"
 #include "bdem/caseio/StateFile.h"
+#include "bdem/core/Simulation.h"
 #include "bdem/tool/Version.h"
+#ifdef BDEM_HAVE_MPI
+#include "bdem/parallel/MpiSession.h"
+#endif
 
 #include <boost/program_options.hpp>
 
@@ -171,7 +176,66 @@ std::string hostName() {
 
 } // namespace
 
+namespace {
+
+bool asksForParallel(int argc, char** argv) {
+    for (int k = 1; k < argc; ++k)
+        if (std::string(argv[k]) == "-parallel" || std::string(argv[k]) == "--parallel") return true;
+    return false;
+}
+
+/// Processes that mpirun says it started, from its environment (1 when not started by it).
+long processesOfLauncher() {
+    for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+        if (const char* value = std::getenv(name)) return std::strtol(value, nullptr, 10);
+    return 1;
+}
+
+} // namespace
+
 int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Context&)>& job) {
+    // -parallel: process 0 runs the tool, the others step its simulations with it (doc/parallel.md)
+    const bool parallel = asksForParallel(argc, argv);
+#ifdef BDEM_HAVE_MPI
+    std::optional<parallel::MpiSession> mpi;
+    if (parallel) {
+        if (!parallel::launchedByMpirun()) {
+            printFramed(spec.name, "input error",
+                        "command line: -parallel runs the tool on the processes that mpirun starts: mpirun -np N " + spec.name +
+                            " -parallel ...",
+                        1);
+            return 1;
+        }
+        mpi.emplace(argc, argv);
+        if (mpi->rank() != 0) {
+            try {
+                core::Simulation::serveParallelSteps();
+            } catch (const std::exception& e) {
+                std::cerr << spec.name << " (process " << mpi->rank() << "): " << e.what() << "\n";
+                parallel::MpiSession::abortAll(2);
+            }
+            return 0;
+        }
+    }
+#else
+    if (parallel) {
+        printFramed(spec.name, "input error",
+                    "command line: -parallel needs a build with MPI (Debian: apt-get install libopenmpi-dev openmpi-bin, then "
+                    "configure again); this one has none",
+                    1);
+        return 1;
+    }
+#endif
+    if (!parallel && processesOfLauncher() > 1) {
+        printFramed(spec.name, "input error",
+                    "command line: started by mpirun on " + std::to_string(processesOfLauncher()) +
+                        " processes without -parallel, each would run the whole case into the same files; add -parallel",
+                    1);
+        return 1;
+    }
+    struct ReleaseHelpers {
+        ~ReleaseHelpers() { core::Simulation::endParallelRun(); }
+    } releaseHelpers;
     Context context(spec);
     Stopwatch clock;
     std::vector<const config::Schema*> schemas = {&controlDictSchema()};
@@ -187,6 +251,7 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
             "override a dictionary key: -set section.key=value (repeatable)")(
             "printDict", po::value<std::string>()->implicit_value("all"),
             "print the commented default dictionaries (or the one named, e.g. -printDict system/controlDict)")(
+            "parallel", "run on the processes of mpirun: mpirun -np N <tool> -parallel")(
             "help", "print this help")("version", "print the version");
         if (spec.resumable) options.add_options()("resume", "continue from the last checkpoint");
         po::variables_map vm;
@@ -321,7 +386,9 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
         context.info_.set("inputStage", context.input_.empty() ? "none" : context.input_);
         context.info_.set("threads", std::to_string(context.threads_));
         context.info_.set("start", timestamp());
-        log.line("Threads: " + std::to_string(context.threads_) + "\n");
+        const int processes = parallelCommunicator() ? parallelCommunicator()->size() : 1;
+        context.info_.set("processes", std::to_string(processes));
+        log.line("Threads: " + std::to_string(context.threads_) + (processes > 1 ? " on each of " + std::to_string(processes) + " processes" : "") + "\n");
 
         setPhaseTiming(true);
         job(context);

@@ -12,6 +12,7 @@
 #include "bdem/core/Types.h"
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -157,6 +158,11 @@ public:
 
     /// Advance n steps. Throws NumericalError from the guards with the step, bodies and likely cause.
     void step(std::int64_t n = 1);
+    /// The other processes of a run under -parallel: step each state that process 0's step() calls send,
+    /// until process 0 calls endParallelRun. Returns at once without a parallel communicator.
+    static void serveParallelSteps();
+    /// Process 0: release the processes waiting in serveParallelSteps (no-op elsewhere).
+    static void endParallelRun();
 
     // ---- state access --------------------------------------------------------------------------------
     std::size_t sphereCount() const { return st_.radius.size(); }
@@ -324,6 +330,31 @@ private:
     /// ledger's form (previous . current velocity).
     double freeKineticEnergyOfSphere(int s) const;
     double freeKineticEnergyOfClump(int c) const;
+
+    // ---- a run shared by several processes (Distributed.cpp) ---------------------------------------------
+    struct Distribution;
+    Distribution* dist_ = nullptr; ///< set only during a step() call shared by several processes
+    bool leadsParallelRun() const;
+    void leadParallelSteps(std::int64_t count);
+    std::vector<std::byte> packReplica(std::int64_t count);
+    std::int64_t adoptReplica(const std::vector<std::byte>& bytes, std::vector<std::int32_t>& loadedClumps);
+    void startDistribution(Distribution& distribution, const std::vector<std::int32_t>& loadedClumps);
+    /// Cut the spheres into the processes' blocks and list what each step exchanges (at every rebuild).
+    void distributeWork();
+    void exchangeGhosts();
+    void exchangeCrossPairs();
+    void shareLoads();
+    void shareSharedClumpMembers();
+    void shareWallContactForces();
+    void reduceStepFlags();
+    /// Every process's blocks to every process (or to process 0 only), with the bonds broken meanwhile.
+    void shareState(bool rootOnly);
+    /// Per sphere j, the pairs (i, j) in increasing i, from the candidate table.
+    void buildReverseIndex();
+    /// The bond partners, break counts and free spheres of the state's tables.
+    void deriveBondsAndFreeSpheres();
+    /// The steps of step(), on this process's block when shared.
+    void advance(std::int64_t count);
 
     // Everything that a saved state must hold (State.h declares it); the rest below is derived.
     State st_;
