@@ -1,20 +1,27 @@
 // benchWorkload: the shared peer benchmark (../shared/bench/peers/WORKLOAD.md) on the BallastDEM engine.
 //
 // Usage: benchWorkload [-input FILE] [-box LX LY LZ] [-threads N] [-steps N] [-relax N] [-energy 0|1]
-//                      [-spectral 0|1] [-vector 0|1]
+//                      [-spectral 0|1] [-vector 0|1] [-parallel]
+// -parallel (a build with MPI, under mpirun -np P): the engine's steps shared by P processes, with the
+// time and bytes of their messages printed; the checksum must be the serial one.
 //
 // A settled bed of equal spheres, linear contact kn = kt = 1e8 N/m per contact, friction 0.5, normal
 // dashpot for restitution 0.5, six flat walls with the same law, gravity, dt = 1e-6 s, skin 0.002 m.
 // Prints the timed step loop's throughput (sphere-steps per second) and a checksum of the final state,
 // which must not change with the thread count.
+#include "bdem/base/Communicator.h"
 #include "bdem/base/Error.h"
 #include "bdem/base/Log.h"
 #include "bdem/base/Progress.h"
 #include "bdem/core/Simulation.h"
+#ifdef BDEM_HAVE_MPI
+#include "bdem/parallel/MpiSession.h"
+#endif
 
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -33,12 +40,13 @@ struct Options {
     bool energy = false;
     bool spectral = true; ///< after the timed steps, what the spectral step estimate costs
     bool vector = true;   ///< the pair law on vector lanes (0: one pair at a time, the same bits)
+    bool parallel = false;
 };
 
 [[noreturn]] void usage(const std::string& problem) {
     std::cerr << "benchWorkload: " << problem
               << "\nusage: benchWorkload [-input FILE] [-box LX LY LZ] [-threads N] [-steps N] [-relax N] "
-                 "[-energy 0|1] [-spectral 0|1] [-vector 0|1]\n";
+                 "[-energy 0|1] [-spectral 0|1] [-vector 0|1] [-parallel]\n";
     std::exit(1);
 }
 
@@ -60,6 +68,7 @@ Options parse(int argc, char** argv) {
             else if (a == "-energy") o.energy = std::stoi(next()) != 0;
             else if (a == "-spectral") o.spectral = std::stoi(next()) != 0;
             else if (a == "-vector") o.vector = std::stoi(next()) != 0;
+            else if (a == "-parallel") o.parallel = true;
             else if (a == "-help" || a == "--help") usage("help");
             else usage("unknown option " + a);
         } catch (const std::logic_error&) {
@@ -80,6 +89,22 @@ std::uint64_t fnv1a(std::uint64_t hash, const void* data, std::size_t bytes) {
 
 int main(int argc, char** argv) {
     const Options opt = parse(argc, argv);
+#ifdef BDEM_HAVE_MPI
+    std::optional<bdem::parallel::MpiSession> mpi;
+    if (opt.parallel) {
+        mpi.emplace(argc, argv);
+        if (mpi->rank() != 0) {
+            bdem::core::Simulation::serveParallelSteps();
+            return 0;
+        }
+    }
+#else
+    if (opt.parallel) usage("-parallel needs a build with MPI");
+#endif
+    struct ReleaseHelpers {
+        ~ReleaseHelpers() { bdem::core::Simulation::endParallelRun(); }
+    } releaseHelpers;
+    const int processes = bdem::parallelCommunicator() ? bdem::parallelCommunicator()->size() : 1;
     try {
         bdem::core::Simulation sim;
         bdem::core::Settings settings;
@@ -126,17 +151,27 @@ int main(int argc, char** argv) {
         }
         sim.setTimeStep(1e-6);
         const double critical = sim.criticalTimeStep();
-        std::printf("spheres %zu, threads %d, steps %ld (relax %ld), energy ledger %s, pair law %s\n", sim.sphereCount(),
-                    opt.threads, opt.steps, opt.relax, opt.energy ? "on" : "off", opt.vector ? "on vector lanes" : "one pair at a time");
+        std::printf("spheres %zu, processes %d, threads %d, steps %ld (relax %ld), energy ledger %s, pair law %s\n", sim.sphereCount(),
+                    processes, opt.threads, opt.steps, opt.relax, opt.energy ? "on" : "off", opt.vector ? "on vector lanes" : "one pair at a time");
         std::printf("time step %.3g s = %.2f of the critical step %.3g s\n", sim.timeStep(),
                     sim.timeStep() / critical, critical);
         if (opt.relax > 0) sim.step(opt.relax);
         const std::int64_t buildsBefore = sim.neighbourBuilds();
         bdem::setPhaseTiming(true);
+        bdem::core::parallelTraffic() = {};
         bdem::Stopwatch clock;
         sim.step(opt.steps);
         const double seconds = clock.seconds();
         bdem::setPhaseTiming(false);
+        if (processes > 1) {
+            const bdem::core::ParallelTraffic& t = bdem::core::parallelTraffic();
+            const double perStep = 1.0 / static_cast<double>(opt.steps);
+            std::printf("messages (process 0): per step %.3g ms and %.3g MB exchanged; state rounds %lld (%.3g s, %.3g MB); "
+                        "state out and back %.3g s (%.3g MB); the rest of the loop %.3g ms per step\n",
+                        1e3 * t.stepSeconds * perStep, 1e-6 * t.stepBytes * perStep, static_cast<long long>(t.shares),
+                        t.shareSeconds, 1e-6 * t.shareBytes, t.replicaSeconds, 1e-6 * t.replicaBytes,
+                        1e3 * (seconds - t.stepSeconds - t.shareSeconds - t.replicaSeconds) * perStep);
+        }
 
         std::uint64_t hash = 1469598103934665603ull;
         for (std::size_t s = 0; s < sim.sphereCount(); ++s) {

@@ -8,9 +8,10 @@
 # For each workload and thread/rank count it prints the median sphere-steps per second of each code,
 # our ratio to each peer, the neighbour rebuilds in the timed steps and the peak resident memory per
 # sphere (/usr/bin/time -v, the largest process); then each code's gain from 1 to 2 threads/ranks.
-# The peers run with Open MPI ranks (their only way to use two cores), ours with OpenMP threads.
+# The peers run with Open MPI ranks (their only way to use two cores), ours with OpenMP threads and, as
+# the code oursMpi, with Open MPI processes of one thread each (benchWorkload -parallel; doc/parallel.md).
 #
-# usage: bench/comparePeers.sh [-workloads "static20k static100k pour"] [-codes "ours liggghts lammps"]
+# usage: bench/comparePeers.sh [-workloads "static20k static100k pour"] [-codes "ours oursMpi liggghts lammps"]
 #          [-threads "1 2"] [-repeats R] [-steps N] [-relax N] [-build DIR] [-work DIR]
 # -steps sets every workload's timed steps (defaults 3000, 1000 and 3000); -relax the peers' untimed
 # relaxation of the static beds before their timed steps (default 10000 for 20k, 2000 for 100k).
@@ -50,12 +51,13 @@ bench="$build/bench/benchWorkload"
 for c in $codes; do
   case "$c" in
     ours) ;;
+    oursMpi) command -v mpirun >/dev/null || { echo "comparePeers.sh: mpirun not found: apt-get install openmpi-bin" >&2; exit 1; } ;;
     liggghts) command -v liggghts >/dev/null || { echo "comparePeers.sh: liggghts not found: apt-get install --no-install-recommends liggghts openmpi-bin" >&2; exit 1; } ;;
     lammps) command -v lmp >/dev/null || { echo "comparePeers.sh: lmp not found: apt-get install --no-install-recommends lammps openmpi-bin" >&2; exit 1; } ;;
-    *) echo "comparePeers.sh: unknown code '$c' (ours, liggghts, lammps)" >&2; exit 1 ;;
+    *) echo "comparePeers.sh: unknown code '$c' (ours, oursMpi, liggghts, lammps)" >&2; exit 1 ;;
   esac
 done
-if [[ " $workloads " == *" static"* ]] || [[ " $codes " != " ours " ]]; then
+if [[ " $workloads " == *" static"* ]] || [[ " ${codes/oursMpi/ours} " != " ours " ]]; then
   [ -f "$shared/bench/peers/data/settled_20k.txt" ] ||
     { echo "comparePeers.sh: the shared workload and decks are not at $shared/bench/peers (set BDEM_SHARED)" >&2; exit 1; }
 fi
@@ -109,12 +111,14 @@ runOnce() {
   local code=$1 w=$2 t=$3 n exe out
   n=$(stepsOf "$w")
   out="$work/run.out"
-  if [ "$code" = ours ]; then
+  if [ "$code" = ours ] || [ "$code" = oursMpi ]; then
+    local launch=() threadsOf=$t
+    [ "$code" = oursMpi ] && launch=("${mpi[@]}" -np "$t") threadsOf=1
     # shellcheck disable=SC2046
     # -spectral 0: the spectral step estimate after the timed steps would set the peak memory
-    /usr/bin/time -v "$bench" -input "$(dataOf "$w").txt" -box $(boxOf "$w") -threads "$t" -steps "$n" -spectral 0 \
-      >"$out" 2>"$work/run.time"
-    cp "$out" "$work/ours.$w.$t.out"
+    /usr/bin/time -v "${launch[@]}" "$bench" -input "$(dataOf "$w").txt" -box $(boxOf "$w") -threads "$threadsOf" -steps "$n" \
+      -spectral 0 ${launch:+-parallel} >"$out" 2>"$work/run.time"
+    cp "$out" "$work/$code.$w.$t.out"
     awk '/^throughput/ {tp = $2} /neighbour rebuilds/ {for (k = 1; k <= NF; ++k) if ($k == "rebuilds") rb = $(k + 1); sub(",", "", rb)}
          END {printf "%s %s ", tp, rb}' "$out"
   else
@@ -135,7 +139,7 @@ runOnce() {
 median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2) ? a[(NR + 1) / 2] : 0.5 * (a[NR / 2] + a[NR / 2 + 1])}'; }
 
 for w in $workloads; do
-  for c in $codes; do [ "$c" = ours ] || prepare "$c" "$w"; done
+  for c in $codes; do [[ "$c" == ours* ]] || prepare "$c" "$w"; done
   spheres=$(spheresOf "$w")
   echo
   echo "== $w: $spheres spheres, $(stepsOf "$w") timed steps, median of $repeats alternating runs =="
@@ -144,6 +148,7 @@ for w in $workloads; do
   # ratios only where ours ran beside the peers
   withOurs=0; [[ " $codes " == *" ours "* ]] && withOurs=1
   [ "$withOurs" = 1 ] && for c in $codes; do [ "$c" = ours ] || header="$header ours/$c"; done
+  [[ " $codes " == *" oursMpi "* ]] && for c in $codes; do [[ "$c" == ours* ]] || header="$header oursMpi/$c"; done
   for c in $codes; do header="$header ${c}_rebuilds"; done
   for c in $codes; do header="$header ${c}_B/sphere"; done
   echo "$header"
@@ -164,6 +169,9 @@ for w in $workloads; do
     [ "$withOurs" = 1 ] && for c in $codes; do
       [ "$c" = ours ] || line="$line $(awk -v o="$(median <ours.$w.$t.tp)" -v p="$(median <"$c.$w.$t.tp")" 'BEGIN {printf "%.3f", (p > 0 ? o / p : 0)}')"
     done
+    [[ " $codes " == *" oursMpi "* ]] && for c in $codes; do
+      [[ "$c" == ours* ]] || line="$line $(awk -v o="$(median <oursMpi.$w.$t.tp)" -v p="$(median <"$c.$w.$t.tp")" 'BEGIN {printf "%.3f", (p > 0 ? o / p : 0)}')"
+    done
     for c in $codes; do line="$line $(median <"$c.$w.$t.rb")"; done
     for c in $codes; do line="$line $(awk -v m="$(median <"$c.$w.$t.mem")" -v n="$spheres" 'BEGIN {printf "%.0f", m * 1024 / n}')"; done
     echo "$line" | awk '{for (k = 1; k <= NF; ++k) printf "%s%s", ($k ~ /e[+]/ ? sprintf("%.4g", $k) : $k), (k < NF ? "  " : "\n")}'
@@ -176,12 +184,17 @@ for w in $workloads; do
     done
     echo "$line"
   fi
-  if [[ " $codes " == *" ours "* ]]; then
-    for t in $threads; do echo "ours at $t: $(grep '^time per phase' "ours.$w.$t.out")"; done
-    sums=$(for t in $threads; do awk '/^checksum/ {print $2}' "ours.$w.$t.out"; done | sort -u | wc -l)
-    if [ "$sums" -eq 1 ]; then echo "ours: the same final state (checksum) at every thread count";
-    else echo "ours: THE FINAL STATE DIFFERS BETWEEN THREAD COUNTS"; fi
+  ourCodes=""
+  for c in $codes; do [[ "$c" == ours* ]] && ourCodes="$ourCodes $c"; done
+  if [ -n "$ourCodes" ]; then
+    for c in $ourCodes; do for t in $threads; do echo "$c at $t: $(grep '^time per phase' "$c.$w.$t.out")"; done; done
+    [[ " $codes " == *" oursMpi "* ]] && for t in $threads; do
+      grep -q '^messages' "oursMpi.$w.$t.out" && echo "oursMpi at $t: $(grep '^messages' "oursMpi.$w.$t.out")"
+    done
+    sums=$(for c in $ourCodes; do for t in $threads; do awk '/^checksum/ {print $2}' "$c.$w.$t.out"; done; done | sort -u | wc -l)
+    if [ "$sums" -eq 1 ]; then echo "ours: the same final state (checksum) at every thread and process count";
+    else echo "ours: THE FINAL STATE DIFFERS BETWEEN THREAD OR PROCESS COUNTS"; fi
   fi
 done
 echo
-echo "(sphere-steps/s of the step loop only; memory is the peak resident set of the largest process; ours: OpenMP threads, the peers: MPI ranks)"
+echo "(sphere-steps/s of the step loop only; memory is the peak resident set of the largest process; ours: OpenMP threads, oursMpi: MPI processes, the peers: MPI ranks)"

@@ -74,8 +74,10 @@ endif()
 add_test(NAME apps.sideBySide COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sideBySide.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(apps.sideBySide PROPERTIES LABELS apps TIMEOUT 120)
 
-# the tools under MPI against the serial tutorial stages (skipped, exit 77, without MPI)
-add_test(NAME apps.parallelTools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/parallelTools.sh ${PROJECT_BINARY_DIR}/bin
-                                         ${BDEM_TUTORIAL_WORK})
-set_tests_properties(apps.parallelTools PROPERTIES LABELS apps TIMEOUT 1200 FIXTURES_REQUIRED tutorialBed
-                                                   RESOURCE_LOCK tutorialRuns PROCESSORS 2 SKIP_RETURN_CODE 77)
+# the tools under MPI against the serial tutorial stages (a build with MPI only)
+if(MPI_CXX_FOUND)
+  add_test(NAME apps.parallelTools COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/parallelTools.sh ${PROJECT_BINARY_DIR}/bin
+                                           ${BDEM_TUTORIAL_WORK})
+  set_tests_properties(apps.parallelTools PROPERTIES LABELS apps TIMEOUT 1200 FIXTURES_REQUIRED tutorialBed
+                                                     RESOURCE_LOCK tutorialRuns PROCESSORS 2 SKIP_RETURN_CODE 77)
+endif()

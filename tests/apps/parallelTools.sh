@@ -12,7 +12,6 @@ here="$(cd "$(dirname "$0")" && pwd)"
 bin="$(cd "$1" && pwd)" source="$2/tutorials/normal"
 [ -d "$source/stages/pushLateral" ] || { echo "FAIL: $source has no pushLateral stage (tutorial.normal runs first)"; exit 1; }
 command -v mpirun >/dev/null || { echo "mpirun not found: skipped"; exit 77; }
-"$bin/packBed" -help | grep -q -- "-parallel" || { echo "built without MPI: skipped"; exit 77; }
 work=$(mktemp -d)
 [ -n "${BDEM_KEEP_WORK:-}" ] && echo "work folder: $work" || trap 'rm -rf "$work"' EXIT
 . "$here/../support/expect.sh"

@@ -10,6 +10,7 @@ std::shared_ptr<Communicator>& processCommunicator() {
 } // namespace
 
 Communicator* parallelCommunicator() { return processCommunicator().get(); }
+std::shared_ptr<Communicator> sharedParallelCommunicator() { return processCommunicator(); }
 void setParallelCommunicator(std::shared_ptr<Communicator> communicator) { processCommunicator() = std::move(communicator); }
 
 } // namespace bdem

@@ -18,13 +18,39 @@
 #include "bdem/core/State.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <string>
+#include <memory>
 #include <type_traits>
 
 namespace bdem::core {
 
+ParallelTraffic& parallelTraffic() {
+    static ParallelTraffic traffic;
+    return traffic;
+}
+
 namespace {
+
+/// Adds the seconds from construction to destruction to a counter.
+class Timed {
+public:
+    explicit Timed(double& seconds) : seconds_(seconds), start_(std::chrono::steady_clock::now()) {}
+    ~Timed() { seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+    Timed(const Timed&) = delete;
+    Timed& operator=(const Timed&) = delete;
+
+private:
+    double& seconds_;
+    std::chrono::steady_clock::time_point start_;
+};
+
+std::size_t totalBytes(const std::vector<std::vector<std::byte>>& messages) {
+    std::size_t total = 0;
+    for (const auto& m : messages) total += m.size();
+    return total;
+}
 
 // A clump with more members than this is integrated by every process: the sleeper would otherwise tie
 // a whole block to one process, and its force is one sum over members that several blocks hold.
@@ -211,8 +237,15 @@ std::int64_t Simulation::adoptReplica(const std::vector<std::byte>& bytes, std::
 
 void Simulation::leadParallelSteps(std::int64_t count) {
     Communicator& comm = *parallelCommunicator();
-    std::vector<std::byte> replica = packReplica(count);
-    comm.broadcast(replica, 0);
+    ParallelTraffic& traffic = parallelTraffic();
+    ++traffic.calls;
+    traffic.steps += count;
+    {
+        Timed timed(traffic.replicaSeconds);
+        std::vector<std::byte> replica = packReplica(count);
+        comm.broadcast(replica, 0);
+        traffic.replicaBytes += static_cast<double>(replica.size()) * (comm.size() - 1);
+    }
     std::vector<std::int32_t> loaded;
     for (const auto& [clump, load] : clumpLoads_) loaded.push_back(clump);
     Distribution distribution(comm);
@@ -225,6 +258,7 @@ void Simulation::leadParallelSteps(std::int64_t count) {
     } leave{*this};
     startDistribution(distribution, loaded);
     advance(count);
+    Timed timed(traffic.replicaSeconds);
     shareState(true);
 }
 
@@ -380,7 +414,12 @@ void Simulation::exchangeGhosts() {
         }
         recv[r].resize(d.ghostRecv[r].size() * kBytes);
     }
-    d.comm.exchange(send, recv);
+    {
+        ParallelTraffic& traffic = parallelTraffic();
+        Timed timed(traffic.stepSeconds);
+        d.comm.exchange(send, recv);
+        traffic.stepBytes += static_cast<double>(totalBytes(send) + totalBytes(recv));
+    }
     for (std::size_t r = 0; r < size; ++r) {
         const std::byte* at = recv[r].data();
         for (std::int32_t s : d.ghostRecv[r]) {
@@ -405,7 +444,12 @@ void Simulation::exchangeCrossPairs() {
         }
         recv[r].resize(d.crossRecv[r].size() * kBytes);
     }
-    d.comm.exchange(send, recv);
+    {
+        ParallelTraffic& traffic = parallelTraffic();
+        Timed timed(traffic.stepSeconds);
+        d.comm.exchange(send, recv);
+        traffic.stepBytes += static_cast<double>(totalBytes(send) + totalBytes(recv));
+    }
     for (std::size_t r = 0; r < size; ++r) {
         const std::byte* at = recv[r].data();
         for (std::int32_t p : d.crossRecv[r]) {
@@ -416,32 +460,66 @@ void Simulation::exchangeCrossPairs() {
     }
 }
 
-void Simulation::shareLoads() {
+void Simulation::shareSharedClumps() {
+    // One message a step for all of it: each process's members of the shared clumps (force and torque
+    // from its gather), and from process 0 the loads it evaluated. Small beds are bound by the number of
+    // messages a step, not their size.
     Distribution& d = *dist_;
-    for (std::int32_t c : d.loadedClumps) {
-        double load[6];
-        std::memcpy(load, st_.clumpExternalForce[c].data(), sizeof(Vec3));
-        std::memcpy(load + 3, st_.clumpExternalTorque[c].data(), sizeof(Vec3));
-        d.comm.broadcastFixed(load, sizeof load, 0);
-        std::memcpy(st_.clumpExternalForce[c].data(), load, sizeof(Vec3));
-        std::memcpy(st_.clumpExternalTorque[c].data(), load + 3, sizeof(Vec3));
-    }
-}
-
-void Simulation::shareSharedClumpMembers() {
-    Distribution& d = *dist_;
+    if (d.sharedClumps.empty()) return;
+    Timed timed(parallelTraffic().stepSeconds);
     const auto size = static_cast<std::size_t>(d.size);
+    constexpr std::size_t kItem = 2 * sizeof(Vec3);
+    const auto membersOf = [&](std::size_t r, std::int32_t c) {
+        const auto lo = std::max(d.sphereBegin[r], static_cast<std::size_t>(st_.clumpBegin[c]));
+        const auto hi = std::min(d.sphereBegin[r + 1], static_cast<std::size_t>(st_.clumpEnd[c]));
+        return std::pair<std::size_t, std::size_t>{lo, std::max(lo, hi)};
+    };
+    std::vector<std::size_t> offset(size), bytes(size);
+    std::size_t total = 0;
+    for (std::size_t r = 0; r < size; ++r) {
+        std::size_t items = r == 0 ? d.loadedClumps.size() : 0;
+        for (std::int32_t c : d.sharedClumps) {
+            const auto [lo, hi] = membersOf(r, c);
+            items += hi - lo;
+        }
+        offset[r] = total;
+        bytes[r] = items * kItem;
+        total += bytes[r];
+    }
+    std::vector<std::byte> buffer(total);
+    const auto pack = [&](std::byte*& at, const Vec3& a, const Vec3& b) {
+        std::memcpy(at, a.data(), sizeof(Vec3));
+        std::memcpy(at + sizeof(Vec3), b.data(), sizeof(Vec3));
+        at += kItem;
+    };
+    std::byte* at = buffer.data() + offset[static_cast<std::size_t>(d.rank)];
+    if (d.rank == 0)
+        for (std::int32_t c : d.loadedClumps) pack(at, st_.clumpExternalForce[c], st_.clumpExternalTorque[c]);
     for (std::int32_t c : d.sharedClumps) {
-        std::vector<std::size_t> first(size + 1);
-        for (std::size_t r = 0; r <= size; ++r)
-            first[r] = std::clamp(d.sphereBegin[r], static_cast<std::size_t>(st_.clumpBegin[c]), static_cast<std::size_t>(st_.clumpEnd[c]));
-        shareItems(d.comm, st_.force, first, false);
-        shareItems(d.comm, st_.torque, first, false);
+        const auto [lo, hi] = membersOf(static_cast<std::size_t>(d.rank), c);
+        for (std::size_t s = lo; s < hi; ++s) pack(at, st_.force[s], st_.torque[s]);
+    }
+    d.comm.allGatherBlocks(buffer.data(), offset, bytes);
+    parallelTraffic().stepBytes += static_cast<double>(total);
+    const auto unpack = [&](const std::byte*& from, Vec3& a, Vec3& b) {
+        std::memcpy(a.data(), from, sizeof(Vec3));
+        std::memcpy(b.data(), from + sizeof(Vec3), sizeof(Vec3));
+        from += kItem;
+    };
+    for (std::size_t r = 0; r < size; ++r) {
+        const std::byte* from = buffer.data() + offset[r];
+        if (r == 0)
+            for (std::int32_t c : d.loadedClumps) unpack(from, st_.clumpExternalForce[c], st_.clumpExternalTorque[c]);
+        for (std::int32_t c : d.sharedClumps) {
+            const auto [lo, hi] = membersOf(r, c);
+            for (std::size_t s = lo; s < hi; ++s) unpack(from, st_.force[s], st_.torque[s]);
+        }
     }
 }
 
 void Simulation::shareWallContactForces() {
     Distribution& d = *dist_;
+    Timed timed(parallelTraffic().stepSeconds);
     const auto size = static_cast<std::size_t>(d.size);
     std::vector<std::size_t> first(size + 1);
     for (std::size_t r = 0; r <= size; ++r) first[r] = static_cast<std::size_t>(st_.wallStart[d.sphereBegin[r]]);
@@ -457,7 +535,10 @@ void Simulation::reduceStepFlags() {
     for (const OverlapAlarm& alarm : alarms_)
         if (alarm.i >= 0 && alarm.ratio > mine.ratio) mine = Flags{mine.rebuild, mine.invalid, alarm.i, alarm.j, alarm.ratio};
     std::vector<Flags> all(static_cast<std::size_t>(d.size));
-    d.comm.allGatherFixed(&mine, sizeof mine, all.data());
+    {
+        Timed timed(parallelTraffic().stepSeconds);
+        d.comm.allGatherFixed(&mine, sizeof mine, all.data());
+    }
     alarms_.clear();
     bool rebuild = false, invalid = false;
     for (const Flags& f : all) {
@@ -473,6 +554,19 @@ void Simulation::reduceStepFlags() {
 
 void Simulation::shareState(bool rootOnly) {
     Distribution& d = *dist_;
+    ParallelTraffic& traffic = parallelTraffic();
+    std::unique_ptr<Timed> timed;
+    if (!rootOnly) {
+        // the state round at a rebuild or an energy check; the one at the end of a call counts as the replica's
+        ++traffic.shares;
+        timed = std::make_unique<Timed>(traffic.shareSeconds);
+    }
+    const auto dynamicBytes = [&] {
+        const std::size_t n = st_.radius.size(), pairs = st_.pairJ.size(), walls = st_.wallContactWall.size();
+        return static_cast<double>(n * (7 * sizeof(Vec3) + 5 * sizeof(double)) + pairs * (3 * sizeof(Vec3) + 8) +
+                                   walls * 2 * sizeof(Vec3) + st_.clumpMass.size() * (12 * sizeof(Vec3)));
+    };
+    (rootOnly ? traffic.replicaBytes : traffic.shareBytes) += dynamicBytes() * (rootOnly ? 1.0 : d.size - 1.0);
     Communicator& comm = d.comm;
     const auto size = static_cast<std::size_t>(d.size);
     const std::vector<std::size_t>& spheres = d.sphereBegin;

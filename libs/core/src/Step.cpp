@@ -781,10 +781,7 @@ void Simulation::advance(std::int64_t count) {
                      st_.clumpExternalTorque[clump]);
             book(Phase::Loads);
         }
-        if (dist_) {
-            shareLoads();
-            exchangeGhosts();
-        }
+        if (dist_) exchangeGhosts();
         (this->*kernel)();
         book(Phase::PairForces);
         if (mirrorKernel) {
@@ -794,7 +791,7 @@ void Simulation::advance(std::int64_t count) {
         if (dist_) exchangeCrossPairs();
         const bool keepPrevious = energyOn && (k + 1 == count || (st_.steps + 1) % st_.settings.guardInterval == 0);
         gatherAndIntegrate(keepPrevious);
-        if (dist_) shareSharedClumpMembers();
+        if (dist_) shareSharedClumps(); // with the loads, before the clumps move
         book(Phase::Integrate);
         if (!st_.clumpMass.empty()) {
             integrateClumps(keepPrevious);

@@ -398,6 +398,16 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
              << std::setprecision(4) << sphereStepsDone() << " sphere-steps";
         log.line("\n" + spec.name + " finished in " + formatDuration(clock.seconds()) + " wall time" + cost.str());
         if (sphereStepsDone() > 0) log.line("Time per phase: " + phaseShares(clock.seconds()));
+        if (processes > 1) {
+            const core::ParallelTraffic& t = core::parallelTraffic();
+            std::ostringstream messages;
+            messages << std::setprecision(3) << "Messages of process 0: " << t.stepSeconds << " s in the exchanges of "
+                     << t.steps << " steps (" << t.stepBytes / std::max<double>(1.0, static_cast<double>(t.steps)) * 1e-3
+                     << " kB a step), " << t.shareSeconds << " s in " << t.shares << " rounds of the whole state, "
+                     << t.replicaSeconds << " s sending the state out and back at " << t.calls << " step() calls ("
+                     << t.replicaBytes * 1e-6 << " MB)";
+            log.line(messages.str());
+        }
         log.line("End");
         return 0;
     } catch (const OverwriteRefused& e) {

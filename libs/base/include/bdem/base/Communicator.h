@@ -34,6 +34,8 @@ public:
 
 /// The group this process simulates with, or null when it runs alone (no -parallel).
 Communicator* parallelCommunicator();
+/// The same, shared: to set it aside for a while and put it back.
+std::shared_ptr<Communicator> sharedParallelCommunicator();
 void setParallelCommunicator(std::shared_ptr<Communicator> communicator);
 
 } // namespace bdem

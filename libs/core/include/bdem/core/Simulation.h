@@ -62,6 +62,17 @@ struct SpectralStep {
     std::size_t contacts = 0;      ///< springs in K (touching pairs, intact bonds, touching walls)
 };
 
+/// What this process spent on messages in steps shared by several processes (Simulation::step under
+/// -parallel), since the last reset: counted on each process for its own messages.
+struct ParallelTraffic {
+    double replicaSeconds = 0; ///< sending the state at a step() call and getting it back at its end
+    double stepSeconds = 0;    ///< the exchanges of each step: ghosts, cross pairs, loads, shared clumps, flags
+    double shareSeconds = 0;   ///< the whole state round, at rebuilds and energy checks
+    double replicaBytes = 0, stepBytes = 0, shareBytes = 0; ///< sent and received by this process
+    std::int64_t steps = 0, calls = 0, shares = 0;
+};
+ParallelTraffic& parallelTraffic();
+
 class Simulation {
 public:
     Simulation() = default;
@@ -343,8 +354,7 @@ private:
     void distributeWork();
     void exchangeGhosts();
     void exchangeCrossPairs();
-    void shareLoads();
-    void shareSharedClumpMembers();
+    void shareSharedClumps();
     void shareWallContactForces();
     void reduceStepFlags();
     /// Every process's blocks to every process (or to process 0 only), with the bonds broken meanwhile.
