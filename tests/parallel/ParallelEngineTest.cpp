@@ -4,8 +4,9 @@
 // other processes serve process 0's steps. Scenes: the every-feature scene (bonds that break, friction,
 // dashpots, damping, plane and mesh walls, a clump, here with a load), and a bay with a mirror plane, a
 // periodic axis, bonded pairs, a servo roof and a sleeper-sized clump with a load (which every process
-// integrates). Also: too many processes for a scene is refused by name, and the refusal leaves the
-// processes ready for the next run.
+// integrates), in several step() calls, with and without a change of the state between them. Also: too
+// many processes for a scene is refused by name, and the refusal leaves the processes ready for the
+// next run.
 #include "SceneHelpers.h"
 #include "bdem/base/Communicator.h"
 #include "bdem/base/Error.h"
@@ -115,7 +116,10 @@ void symmetricBay(core::Simulation& sim, int threads) {
 }
 
 /// The scene stepped `steps` in `calls` step() calls, shared by the processes or (alone) not.
-core::State run(Build build, int threads, int steps, int calls, bool alone, std::size_t* breaks = nullptr) {
+/// With `nudge`, the first sphere's velocity is changed between calls (the processes must take the
+/// changed state, not go on with the one they hold).
+core::State run(Build build, int threads, int steps, int calls, bool alone, std::size_t* breaks = nullptr,
+                bool nudge = false) {
     struct SetAside {
         bool alone;
         explicit SetAside(bool a) : alone(a) {
@@ -127,7 +131,10 @@ core::State run(Build build, int threads, int steps, int calls, bool alone, std:
     } setAside(alone);
     core::Simulation sim;
     build(sim, threads);
-    for (int c = 0; c < calls; ++c) sim.step(steps / calls);
+    for (int c = 0; c < calls; ++c) {
+        sim.step(steps / calls);
+        if (nudge && c % 2 == 0) sim.setSphereVelocity(0, Vec3(0.2, 0.1 * c, -0.3), Vec3(5.0, 0, 0));
+    }
     if (breaks) *breaks = sim.bondBreaks().size();
     return sim.saveState();
 }
@@ -153,6 +160,11 @@ TEST(ParallelSteps, AMirroredPeriodicBayWithAServoAndALoadedSleeperIsTheSerialOn
     EXPECT_GT(serial.mirrorI.size(), 0u) << "no sphere meets a mirror image";
     const core::State shared = run(symmetricBay, 2, 8000, 4, false);
     EXPECT_EQ(firstDifference(serial, shared), "") << processes() << " processes";
+    // the steps of one call go on from the state the processes hold; a state changed between calls is sent again
+    const core::State nudgedSerial = run(symmetricBay, 1, 8000, 8, true, nullptr, true);
+    EXPECT_NE(firstDifference(serial, nudgedSerial), "") << "the nudge changed nothing";
+    EXPECT_EQ(firstDifference(nudgedSerial, run(symmetricBay, 1, 8000, 8, false, nullptr, true)), "")
+        << processes() << " processes, the state changed between calls";
 }
 
 TEST(ParallelSteps, TheComparisonSeesADifference) {

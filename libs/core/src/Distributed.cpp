@@ -61,13 +61,23 @@ constexpr int kSharedClumpMembers = 64;
 template <class T>
 constexpr bool kBitwise = std::is_trivially_copyable_v<T> || std::is_standard_layout_v<T>;
 
+/// Writes values as bytes, or (a digest) only mixes them into two 64-bit hashes.
 class Writer {
 public:
+    explicit Writer(bool digestOnly = false) : digestOnly_(digestOnly) {}
     std::vector<std::byte> bytes;
     void raw(const void* data, std::size_t size) {
         const auto* p = static_cast<const std::byte*>(data);
-        bytes.insert(bytes.end(), p, p + size);
+        if (!digestOnly_) {
+            bytes.insert(bytes.end(), p, p + size);
+            return;
+        }
+        std::size_t k = 0;
+        for (; k + 8 <= size; k += 8) mix(p + k, 8);
+        if (k < size) mix(p + k, size - k);
+        a_ ^= size;
     }
+    std::pair<std::uint64_t, std::uint64_t> digest() const { return {a_, b_}; }
     template <class T>
     void value(const T& v) {
         if constexpr (std::is_same_v<T, std::string>) {
@@ -88,6 +98,18 @@ public:
             raw(v.data(), v.size() * sizeof(T));
         }
     }
+
+private:
+    void mix(const std::byte* p, std::size_t n) {
+        std::uint64_t word = 0;
+        std::memcpy(&word, p, n);
+        a_ = (a_ ^ word) * 0x9E3779B97F4A7C15ull;
+        a_ ^= a_ >> 29;
+        b_ = (b_ + word) * 0xC2B2AE3D27D4EB4Full;
+        b_ = (b_ << 31) | (b_ >> 33);
+    }
+    bool digestOnly_;
+    std::uint64_t a_ = 0x243F6A8885A308D3ull, b_ = 0x13198A2E03707344ull;
 };
 
 class Reader {
@@ -194,9 +216,38 @@ bool Simulation::leadsParallelRun() const {
     return comm && comm->size() > 1 && comm->rank() == 0 && !dist_;
 }
 
+namespace {
+
+// The first byte of process 0's message at a step() call: the whole state follows, or only the count
+// of steps, when the state is the one the processes hold from the end of the last call.
+constexpr char kReplica = 'R', kContinue = 'C';
+
+/// What process 0 keeps of its last shared call: which simulation, and the digest of its state at the end.
+struct LastSharedCall {
+    const void* simulation = nullptr;
+    std::pair<std::uint64_t, std::uint64_t> digest{};
+    bool valid = false;
+};
+LastSharedCall lastSharedCall;
+
+} // namespace
+
 std::vector<std::byte> Simulation::packReplica(std::int64_t count) {
     Writer out;
+    out.value(kReplica);
     out.value(count);
+    writeReplica(out);
+    return std::move(out.bytes);
+}
+
+std::pair<std::uint64_t, std::uint64_t> Simulation::replicaDigest() {
+    Writer out(true);
+    writeReplica(out);
+    return out.digest();
+}
+
+template <class Out>
+void Simulation::writeReplica(Out& out) {
     out.value(st_.settings.threads);
     out.value(vectorKernel_);
     out.value(avx2Kernel_);
@@ -207,13 +258,14 @@ std::vector<std::byte> Simulation::packReplica(std::int64_t count) {
     out.vector(loaded);
     forEachColumn(st_, PackColumns{out});
     for (const Wall& wall : st_.walls) out.vector(wall.facets);
-    return std::move(out.bytes);
 }
 
 std::int64_t Simulation::adoptReplica(const std::vector<std::byte>& bytes, std::vector<std::int32_t>& loadedClumps) {
     Reader in(bytes);
     std::int64_t count = 0;
     int threads = 1;
+    char tag = 0;
+    in.value(tag);
     in.value(count);
     in.value(threads);
     in.value(vectorKernel_);
@@ -242,9 +294,20 @@ void Simulation::leadParallelSteps(std::int64_t count) {
     traffic.steps += count;
     {
         Timed timed(traffic.replicaSeconds);
-        std::vector<std::byte> replica = packReplica(count);
-        comm.broadcast(replica, 0);
-        traffic.replicaBytes += static_cast<double>(replica.size()) * (comm.size() - 1);
+        // the processes still hold this state from the end of the last call unless the tool changed it
+        const bool goOn = lastSharedCall.valid && lastSharedCall.simulation == this && lastSharedCall.digest == replicaDigest();
+        lastSharedCall.valid = false;
+        std::vector<std::byte> message;
+        if (goOn) {
+            Writer out;
+            out.value(kContinue);
+            out.value(count);
+            message = std::move(out.bytes);
+        } else {
+            message = packReplica(count);
+        }
+        comm.broadcast(message, 0);
+        traffic.replicaBytes += static_cast<double>(message.size()) * (comm.size() - 1);
     }
     std::vector<std::int32_t> loaded;
     for (const auto& [clump, load] : clumpLoads_) loaded.push_back(clump);
@@ -260,28 +323,39 @@ void Simulation::leadParallelSteps(std::int64_t count) {
     advance(count);
     Timed timed(traffic.replicaSeconds);
     shareState(true);
+    lastSharedCall = LastSharedCall{this, replicaDigest(), true};
 }
 
 void Simulation::serveParallelSteps() {
     Communicator* comm = parallelCommunicator();
     if (!comm) return;
+    // kept from one call to the next: when process 0 has not changed its state since, this process's
+    // blocks are still current (the others' are refreshed as the steps need them)
+    std::unique_ptr<Simulation> sim;
+    std::vector<std::int32_t> loaded;
     for (;;) {
-        std::vector<std::byte> replica;
-        comm->broadcast(replica, 0);
-        if (replica.empty()) return; // process 0 is done
-        Simulation sim;
-        std::vector<std::int32_t> loaded;
-        const std::int64_t count = sim.adoptReplica(replica, loaded);
-        replica = {};
+        std::vector<std::byte> message;
+        comm->broadcast(message, 0);
+        if (message.empty()) return; // process 0 is done
+        std::int64_t count = 0;
+        if (static_cast<char>(message[0]) == kReplica) {
+            sim = std::make_unique<Simulation>();
+            count = sim->adoptReplica(message, loaded);
+        } else {
+            if (!sim) throw std::logic_error("parallel: asked to go on with a state this process does not hold");
+            std::memcpy(&count, message.data() + 1, sizeof count);
+        }
+        message = {};
         Distribution distribution(*comm);
         try {
-            sim.startDistribution(distribution, loaded);
-            sim.advance(count);
-            sim.shareState(true);
+            sim->startDistribution(distribution, loaded);
+            sim->advance(count);
+            sim->shareState(true);
+            sim->dist_ = nullptr;
         } catch (const std::exception&) {
-            // every process stopped at the same check; process 0 reports it and decides what comes next
+            // every process stopped at the same check; process 0 reports it and sends the state afresh
+            sim.reset();
         }
-        sim.dist_ = nullptr;
     }
 }
 

@@ -17,6 +17,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace bdem::core {
@@ -348,6 +349,10 @@ private:
     bool leadsParallelRun() const;
     void leadParallelSteps(std::int64_t count);
     std::vector<std::byte> packReplica(std::int64_t count);
+    /// Everything the other processes need to step this state, written to `out` (bytes or a digest).
+    template <class Out>
+    void writeReplica(Out& out);
+    std::pair<std::uint64_t, std::uint64_t> replicaDigest();
     std::int64_t adoptReplica(const std::vector<std::byte>& bytes, std::vector<std::int32_t>& loadedClumps);
     void startDistribution(Distribution& distribution, const std::vector<std::int32_t>& loadedClumps);
     /// Cut the spheres into the processes' blocks and list what each step exchanges (at every rebuild).
