@@ -14,7 +14,7 @@ status=0
 grep -q "^1  [0-9.e+]*  [1-9][0-9]*  [0-9]*$" "$work/out" || { echo "FAIL: no row for 1 thread with rebuilds and memory"; status=1; }
 rebuilds=$(awk '$1 == 1 && NF == 4 {print $3}' "$work/out")
 [ "${rebuilds:-0}" -ge 10 ] || { echo "FAIL: the pour rebuilt its lists only ${rebuilds:-0} times in 2000 steps"; status=1; }
-grep -q "^ours: the same final state (checksum) at every thread count" "$work/out" ||
+grep -q "^ours: the same final state (checksum) at every thread and process count" "$work/out" ||
   { echo "FAIL: the pour's final state differs between 1, 2 and 4 threads"; status=1; }
 [ "$status" = 0 ] && echo "peerBenchmark: the pour rebuilt its lists $rebuilds times and ends the same at 1, 2 and 4 threads"
 exit "$status"
