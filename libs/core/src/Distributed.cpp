@@ -67,6 +67,7 @@ public:
     explicit Writer(bool digestOnly = false) : digestOnly_(digestOnly) {}
     std::vector<std::byte> bytes;
     void raw(const void* data, std::size_t size) {
+        if (size == 0) return;
         const auto* p = static_cast<const std::byte*>(data);
         if (!digestOnly_) {
             bytes.insert(bytes.end(), p, p + size);
@@ -116,6 +117,7 @@ class Reader {
 public:
     explicit Reader(const std::vector<std::byte>& b) : bytes_(b) {}
     void raw(void* data, std::size_t size) {
+        if (size == 0) return; // an empty vector's data() may be null, which memcpy must not see
         if (at_ + size > bytes_.size()) throw std::logic_error("parallel: a replica ended early");
         std::memcpy(data, bytes_.data() + at_, size);
         at_ += size;
