@@ -476,64 +476,54 @@ void Simulation::distributeWork() {
     }
 }
 
-void Simulation::exchangeGhosts() {
-    Distribution& d = *dist_;
-    const auto size = static_cast<std::size_t>(d.size);
-    constexpr std::size_t kBytes = 3 * sizeof(Vec3);
-    std::vector<std::vector<std::byte>> send(size), recv(size);
+namespace {
+
+template <class T>
+const std::byte* take(const std::byte* at, T& value) {
+    std::memcpy(static_cast<void*>(&value), at, sizeof(T));
+    return at + sizeof(T);
+}
+
+/// The shape of both per-step exchanges: the rows sendRows[r] of `columns` go to process r, and the rows
+/// recvRows[r] are overwritten with what process r sends. Both sides derive the lists from the same
+/// neighbour tables, so the rows need no index on the wire. The buffers keep their capacity from step
+/// to step.
+template <class... Columns>
+void exchangeRows(Communicator& comm, std::vector<std::vector<std::byte>>& send,
+                  std::vector<std::vector<std::byte>>& recv, const std::vector<std::vector<std::int32_t>>& sendRows,
+                  const std::vector<std::vector<std::int32_t>>& recvRows, Columns&... columns) {
+    constexpr std::size_t kRowBytes = (sizeof(typename Columns::value_type) + ...);
+    const std::size_t size = sendRows.size();
+    send.resize(size);
+    recv.resize(size);
     for (std::size_t r = 0; r < size; ++r) {
-        send[r].reserve(d.ghostSend[r].size() * kBytes);
-        for (std::int32_t s : d.ghostSend[r]) {
-            put(send[r], st_.position[s]);
-            put(send[r], st_.velocity[s]);
-            put(send[r], st_.spin[s]);
-        }
-        recv[r].resize(d.ghostRecv[r].size() * kBytes);
+        send[r].clear();
+        send[r].reserve(sendRows[r].size() * kRowBytes);
+        for (std::int32_t row : sendRows[r]) (put(send[r], columns[static_cast<std::size_t>(row)]), ...);
+        recv[r].resize(recvRows[r].size() * kRowBytes);
     }
     {
         ParallelTraffic& traffic = parallelTraffic();
         Timed timed(traffic.stepSeconds);
-        d.comm.exchange(send, recv);
+        comm.exchange(send, recv);
         traffic.stepBytes += static_cast<double>(totalBytes(send) + totalBytes(recv));
     }
     for (std::size_t r = 0; r < size; ++r) {
         const std::byte* at = recv[r].data();
-        for (std::int32_t s : d.ghostRecv[r]) {
-            std::memcpy(st_.position[s].data(), at, sizeof(Vec3));
-            std::memcpy(st_.velocity[s].data(), at + sizeof(Vec3), sizeof(Vec3));
-            std::memcpy(st_.spin[s].data(), at + 2 * sizeof(Vec3), sizeof(Vec3));
-            at += kBytes;
-        }
+        for (std::int32_t row : recvRows[r]) ((at = take(at, columns[static_cast<std::size_t>(row)])), ...);
     }
+}
+
+} // namespace
+
+void Simulation::exchangeGhosts() {
+    Distribution& d = *dist_;
+    exchangeRows(d.comm, d.sendBuffers, d.recvBuffers, d.ghostSend, d.ghostRecv, st_.position, st_.velocity, st_.spin);
 }
 
 void Simulation::exchangeCrossPairs() {
     Distribution& d = *dist_;
-    const auto size = static_cast<std::size_t>(d.size);
-    constexpr std::size_t kBytes = 2 * sizeof(Vec3);
-    std::vector<std::vector<std::byte>> send(size), recv(size);
-    for (std::size_t r = 0; r < size; ++r) {
-        send[r].reserve(d.crossSend[r].size() * kBytes);
-        for (std::int32_t p : d.crossSend[r]) {
-            put(send[r], st_.pairForce[p]);
-            put(send[r], st_.pairTorqueJ[p]);
-        }
-        recv[r].resize(d.crossRecv[r].size() * kBytes);
-    }
-    {
-        ParallelTraffic& traffic = parallelTraffic();
-        Timed timed(traffic.stepSeconds);
-        d.comm.exchange(send, recv);
-        traffic.stepBytes += static_cast<double>(totalBytes(send) + totalBytes(recv));
-    }
-    for (std::size_t r = 0; r < size; ++r) {
-        const std::byte* at = recv[r].data();
-        for (std::int32_t p : d.crossRecv[r]) {
-            std::memcpy(st_.pairForce[p].data(), at, sizeof(Vec3));
-            std::memcpy(st_.pairTorqueJ[p].data(), at + sizeof(Vec3), sizeof(Vec3));
-            at += kBytes;
-        }
-    }
+    exchangeRows(d.comm, d.sendBuffers, d.recvBuffers, d.crossSend, d.crossRecv, st_.pairForce, st_.pairTorqueJ);
 }
 
 void Simulation::shareSharedClumps() {

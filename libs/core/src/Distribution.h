@@ -3,6 +3,7 @@
 #include "bdem/base/Communicator.h"
 #include "bdem/core/Simulation.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +22,7 @@ struct Simulation::Distribution {
     std::vector<std::int32_t> owner;        ///< per sphere
     std::vector<std::vector<std::int32_t>> ghostSend, ghostRecv; ///< per process: spheres
     std::vector<std::vector<std::int32_t>> crossSend, crossRecv; ///< per process: pairs
+    std::vector<std::vector<std::byte>> sendBuffers, recvBuffers; ///< per process, reused every step
     bool wallsMove = false;
     std::size_t breaksShared = 0; ///< st_.breaks up to here are known to every process
     Distribution(Communicator& c) : comm(c), rank(c.rank()), size(c.size()) {}
