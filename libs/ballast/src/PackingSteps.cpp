@@ -103,7 +103,11 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
         // the motion must also have died down from its peak in this phase.
         const double kinetic = sim.energy().kinetic;
         peakKinetic = std::max(peakKinetic, kinetic);
-        progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio));
+        // The phase is capped in simulated time and its step shrinks as the contacts form, so the step
+        // count of that cap is estimated again at every check.
+        const auto stepsDone = static_cast<double>(sim.stepCount() - firstStep);
+        progress.setBound(stepsDone + std::max(0.0, maxTime - (sim.time() - start)) / sim.timeStep());
+        progress.update(stepsDone, phaseDetails(sim, ratio));
         // The creep is measured over whole windows, not from the velocities: rattlers and the bed's
         // elastic ringing move the mass centre back and forth, a creeping slope moves it down.
         bool creepCalm = false;

@@ -79,8 +79,12 @@ void Progress::update(double done, const std::string& details, bool force) {
         const double eta = rate > 0 ? (total_ - done) / rate : INFINITY;
         // whole units as such, a part as two decimals: 0.6 of a cycle is not "1/2"
         const int decimals = done == std::floor(done) ? 0 : 2;
-        std::snprintf(head, sizeof head, "%s  %.*f/%.0f (%.0f%%)  %.3g /s  ETA %s", stage_.c_str(), decimals, done, total_,
-                      std::floor(100.0 * done / total_), rate, formatDuration(eta).c_str());
+        if (bound_)
+            std::snprintf(head, sizeof head, "%s  %.*f of at most %.0f (%.0f%%)  %.3g /s  ETA at most %s", stage_.c_str(),
+                          decimals, done, total_, std::floor(100.0 * done / total_), rate, formatDuration(eta).c_str());
+        else
+            std::snprintf(head, sizeof head, "%s  %.*f/%.0f (%.0f%%)  %.3g /s  ETA %s", stage_.c_str(), decimals, done,
+                          total_, std::floor(100.0 * done / total_), rate, formatDuration(eta).c_str());
     } else {
         std::snprintf(head, sizeof head, "%s  %.0f  %.3g /s", stage_.c_str(), done, rate);
     }

@@ -29,3 +29,23 @@ TEST(Progress, APartOfAUnitIsShownAsAPartAndWholeUnitsAsWhole) {
     EXPECT_NE(log.find("ETA"), std::string::npos) << log;
     EXPECT_NE(log.find("t = 0.03 s"), std::string::npos) << log;
 }
+
+TEST(Progress, ABoundReEstimatedAsTheRunGoesIsShownAsABound) {
+    bdem::test::TempDir dir("bdemProgressBound");
+    const std::string file = (dir.root / "log").string();
+    Log::instance().setQuiet(true);
+    Log::instance().openFile(file);
+    Progress progress("rain", 100, 1e9);
+    progress.update(50, "t = 0.5 s", true);
+    // the step shrank: the same simulated-time cap now needs more steps than first estimated
+    progress.setBound(250);
+    progress.update(150, "t = 1 s", true);
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string log = text.str();
+    EXPECT_NE(log.find("rain  50/100 (50%)"), std::string::npos) << log;
+    EXPECT_NE(log.find("rain  150 of at most 250 (60%)"), std::string::npos) << log;
+    EXPECT_NE(log.find("ETA at most"), std::string::npos) << log;
+    EXPECT_EQ(log.find("(150%)"), std::string::npos) << "the first estimate kept: " << log;
+}

@@ -17,11 +17,19 @@ public:
     /// Report that `done` units are complete; prints a line when the interval has passed or `force`.
     /// `details` is appended (e.g. "t = 0.12 s  Ek = 3.1 J  ratio = 0.02").
     void update(double done, const std::string& details, bool force = false);
+    /// A work bound that is re-estimated as the run goes (a phase capped in simulated time, whose step
+    /// shrinks as contacts form) and that the run may stop short of: the line then reads "of at most
+    /// N", and its ETA is the time to that bound.
+    void setBound(double total) {
+        total_ = total;
+        bound_ = true;
+    }
     double elapsed() const { return clock_.seconds(); }
 
 private:
     std::string stage_;
     double total_;
+    bool bound_ = false;
     double interval_;
     double lastPrint_ = -1e300;
     Stopwatch clock_;
