@@ -11,18 +11,28 @@
 
 using namespace bdem;
 
-TEST(Progress, APartOfAUnitIsShownAsAPartAndWholeUnitsAsWhole) {
-    bdem::test::TempDir dir("bdemProgress");
+namespace {
+/// The log that `write` leaves when its lines go to a file of their own.
+template <class Write>
+std::string logOf(const char* name, Write write) {
+    bdem::test::TempDir dir(name);
     const std::string file = (dir.root / "log").string();
     Log::instance().setQuiet(true);
     Log::instance().openFile(file);
-    Progress progress("cycles", 2, 1e9);
-    progress.update(0.6, "t = 0.03 s", true);
-    progress.update(1.0, "t = 0.05 s", true);
+    write();
     std::ifstream in(file);
     std::stringstream text;
     text << in.rdbuf();
-    const std::string log = text.str();
+    return text.str();
+}
+} // namespace
+
+TEST(Progress, APartOfAUnitIsShownAsAPartAndWholeUnitsAsWhole) {
+    const std::string log = logOf("bdemProgress", [] {
+        Progress progress("cycles", 2, 1e9);
+        progress.update(0.6, "t = 0.03 s", true);
+        progress.update(1.0, "t = 0.05 s", true);
+    });
     EXPECT_NE(log.find("cycles  0.60/2 (30%)"), std::string::npos) << log;
     EXPECT_EQ(log.find("cycles  1/2 (30%)"), std::string::npos) << "0.6 cycles rounded up: " << log;
     EXPECT_NE(log.find("cycles  1/2 (50%)"), std::string::npos) << log;
@@ -31,19 +41,13 @@ TEST(Progress, APartOfAUnitIsShownAsAPartAndWholeUnitsAsWhole) {
 }
 
 TEST(Progress, ABoundReEstimatedAsTheRunGoesIsShownAsABound) {
-    bdem::test::TempDir dir("bdemProgressBound");
-    const std::string file = (dir.root / "log").string();
-    Log::instance().setQuiet(true);
-    Log::instance().openFile(file);
-    Progress progress("rain", 100, 1e9);
-    progress.update(50, "t = 0.5 s", true);
-    // the step shrank: the same simulated-time cap now needs more steps than first estimated
-    progress.setBound(250);
-    progress.update(150, "t = 1 s", true);
-    std::ifstream in(file);
-    std::stringstream text;
-    text << in.rdbuf();
-    const std::string log = text.str();
+    const std::string log = logOf("bdemProgressBound", [] {
+        Progress progress("rain", 100, 1e9);
+        progress.update(50, "t = 0.5 s", true);
+        // the step shrank: the same simulated-time cap now needs more steps than first estimated
+        progress.setBound(250);
+        progress.update(150, "t = 1 s", true);
+    });
     EXPECT_NE(log.find("rain  50/100 (50%)"), std::string::npos) << log;
     EXPECT_NE(log.find("rain  150 of at most 250 (60%)"), std::string::npos) << log;
     EXPECT_NE(log.find("ETA at most"), std::string::npos) << log;
