@@ -78,6 +78,9 @@ ChainCheckpoints::ChainCheckpoints(const tool::Context& ctx, const std::string& 
     resumed_ = folder_.resumeOrStart(ctx, saved_);
     checkpoints_.sink = this;
     if (resumed_) {
+        // the thread count is not part of a saved state (the results do not depend on it): the resumed run
+        // takes this run's, or it would go on on one thread
+        resumed_->settings.threads = ctx.threads();
         checkpoints_.resumeState = &*resumed_;
         checkpoints_.resumeRecord = &saved_.numbers;
         checkpoints_.resumeSource = (folder_.folder() / folder_.latest()).string();

@@ -52,6 +52,11 @@ resumeAndCompare() {
   [ -f "stages/.$tool.work/latest" ] || fail "$tool, $what: a refused start deleted the checkpoint"
   "${run[@]}" -resume > "$work/log.resumed" 2>&1 || { fail "$tool, $what: -resume failed: $(tail -5 "$work/log.resumed")"; return; }
   grep -q "resuming from" "$work/log.resumed" || fail "$tool, $what: the resumed run does not say where it resumed from"
+  # a saved state holds no thread count, so a resumed phase must be given the run's own
+  local threads="${BDEM_TEST_THREADS:-2}" phases
+  phases=$(grep -E '^[a-z]+: .* s simulated, .* on [0-9]+ threads?$' "$work/log.resumed")
+  [ -n "$phases" ] || fail "$tool, $what: the resumed run logs no phase with its thread count"
+  grep -v -E " on $threads threads?\$" <<<"$phases" && fail "$tool, $what: a resumed phase ran on another thread count than -threads $threads"
   [ "$(sums "$tool")" = "$reference" ] || fail "$tool, $what: the resumed stage differs from the uninterrupted one"
   [ ! -e "stages/.$tool.work" ] || fail "$tool, $what: the work folder is left after the resumed run"
 }

@@ -151,8 +151,10 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
     if (!report.converged && ratio < ratioTarget && stillMoving)
         how += " (the ratio " + formatNumber(ratio) + " is below it, but the kinetic energy had not fallen to " +
                formatNumber(settings.kineticDecay) + " of its peak)";
+    const int threads = sim.settings().threads;
     Log::instance().line(name + ": " + how + " after " + std::to_string(report.steps) + " steps, " +
-                         formatNumber(report.simulatedTime) + " s simulated, " + formatDuration(report.wallTime));
+                         formatNumber(report.simulatedTime) + " s simulated, " + formatDuration(report.wallTime) + " on " +
+                         std::to_string(threads) + (threads == 1 ? " thread" : " threads"));
     return report;
 }
 
