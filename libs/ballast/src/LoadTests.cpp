@@ -273,8 +273,9 @@ public:
             output.snapshot(0, sim_);
         }
         findMonitorSpheres(input);
-        Progress progress(settings_.progressLabel, settings_.cycles, settings_.progressInterval);
         const double period = 1.0 / settings_.frequency;
+        Progress progress(settings_.progressLabel, settings_.cycles, settings_.progressInterval,
+                          (sim_.time() - record_.startTime) / period);
         for (int c = record_.cyclesDone + 1; c <= settings_.cycles; ++c) {
             const std::size_t firstSample = record_.samples.size();
             for (int s = 1; s <= settings_.samplesPerCycle; ++s) {
@@ -552,7 +553,8 @@ LateralResult pushLateral(const core::State& state, const SleeperRecord& sleeper
         record.firstStep = sim.stepCount();
     }
     LateralResult result;
-    Progress progress("push [um]", settings.finalDisplacement * 1e6, settings.progressInterval);
+    Progress progress("push [um]", settings.finalDisplacement * 1e6, settings.progressInterval,
+                      record.samples.empty() ? 0.0 : 1e6 * record.samples.back().displacement);
     for (int k = static_cast<int>(record.samples.size()) + 1; k <= settings.samples; ++k) {
         const double target = record.startTime + settings.finalDisplacement * k / settings.samples / settings.rate;
         for (;;) {

@@ -87,7 +87,7 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
     const std::int64_t firstStep = resume ? resume->firstStep : sim.stepCount();
     const double wallBefore = resume ? resume->wallTime : 0.0;
     const double expectedSteps = maxTime / sim.timeStep();
-    Progress progress(name, expectedSteps, settings.progressInterval);
+    Progress progress(name, expectedSteps, settings.progressInterval, static_cast<double>(sim.stepCount() - firstStep));
     double ratio = INFINITY, peakKinetic = resume ? resume->peakKinetic : 0.0;
     const bool watchCreep = settings.creepSpeed > 0;
     double windowStart = resume ? resume->creepWindowStart : sim.time();

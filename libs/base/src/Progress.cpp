@@ -66,15 +66,15 @@ std::string formatDuration(double seconds) {
     return text;
 }
 
-Progress::Progress(std::string stage, double total, double interval)
-    : stage_(std::move(stage)), total_(total), interval_(interval) {}
+Progress::Progress(std::string stage, double total, double interval, double alreadyDone)
+    : stage_(std::move(stage)), total_(total), alreadyDone_(alreadyDone), interval_(interval) {}
 
 void Progress::update(double done, const std::string& details, bool force) {
     const double now = clock_.seconds();
     if (!force && now - lastPrint_ < interval_) return;
     lastPrint_ = now;
     char head[160];
-    const double rate = now > 0 ? done / now : 0.0;
+    const double rate = now > 0 ? (done - alreadyDone_) / now : 0.0;
     if (total_ > 0) {
         const double eta = rate > 0 ? (total_ - done) / rate : INFINITY;
         // whole units as such, a part as two decimals: 0.6 of a cycle is not "1/2"

@@ -53,3 +53,12 @@ TEST(Progress, ABoundReEstimatedAsTheRunGoesIsShownAsABound) {
     EXPECT_NE(log.find("ETA at most"), std::string::npos) << log;
     EXPECT_EQ(log.find("(150%)"), std::string::npos) << "the first estimate kept: " << log;
 }
+
+TEST(Progress, AResumedRunCountsOnlyItsOwnWorkInItsSpeed) {
+    const std::string log = logOf("bdemProgressResumed", [] {
+        Progress progress("relax", 1000, 1e9, 900);
+        // 900 of the units were done before this run started: a speed from them would be enormous
+        progress.update(900, "", true);
+    });
+    EXPECT_NE(log.find("relax  900/1000 (90%)  0 /s  ETA ?"), std::string::npos) << log;
+}

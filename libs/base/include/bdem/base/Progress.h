@@ -13,7 +13,9 @@ public:
     /// @param stage    name printed at the start of each line (e.g. "rain")
     /// @param total    total work units (steps); 0 if unknown (no ETA then)
     /// @param interval seconds between lines
-    Progress(std::string stage, double total, double interval = 5.0);
+    /// @param alreadyDone units done before this run (a resumed one): the speed and ETA count only this
+    ///                    run's work over this run's time
+    Progress(std::string stage, double total, double interval = 5.0, double alreadyDone = 0.0);
     /// Report that `done` units are complete; prints a line when the interval has passed or `force`.
     /// `details` is appended (e.g. "t = 0.12 s  Ek = 3.1 J  ratio = 0.02").
     void update(double done, const std::string& details, bool force = false);
@@ -30,6 +32,7 @@ private:
     std::string stage_;
     double total_;
     bool bound_ = false;
+    double alreadyDone_;
     double interval_;
     double lastPrint_ = -1e300;
     Stopwatch clock_;
