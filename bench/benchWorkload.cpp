@@ -1,7 +1,9 @@
 // benchWorkload: the shared peer benchmark (../shared/bench/peers/WORKLOAD.md) on the BallastDEM engine.
 //
 // Usage: benchWorkload [-input FILE] [-box LX LY LZ] [-threads N] [-steps N] [-relax N] [-energy 0|1]
-//                      [-spectral 0|1] [-vector 0|1] [-parallel]
+//                      [-spectral 0|1] [-vector 0|1] [-shuffle SEED] [-spaceOrder 0|1] [-parallel]
+// -shuffle puts the spheres in a random order (seed SEED, 0: the file's order), as a rain places them;
+// -spaceOrder 1 then renumbers them in space order (core::spatialOrder), as packBed does.
 // -parallel (a build with MPI, under mpirun -np P): the engine's steps shared by P processes, with the
 // time and bytes of their messages printed; the checksum must be the serial one.
 //
@@ -14,14 +16,17 @@
 #include "bdem/base/Log.h"
 #include "bdem/base/Progress.h"
 #include "bdem/core/Simulation.h"
+#include "bdem/core/State.h"
 #ifdef BDEM_HAVE_MPI
 #include "bdem/parallel/MpiSession.h"
 #endif
 
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <optional>
+#include <random>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -40,13 +45,15 @@ struct Options {
     bool energy = false;
     bool spectral = true; ///< after the timed steps, what the spectral step estimate costs
     bool vector = true;   ///< the pair law on vector lanes (0: one pair at a time, the same bits)
+    unsigned shuffle = 0; ///< seed of a random sphere order (0: the input's)
+    bool spaceOrder = false;
     bool parallel = false;
 };
 
 [[noreturn]] void usage(const std::string& problem) {
     std::cerr << "benchWorkload: " << problem
               << "\nusage: benchWorkload [-input FILE] [-box LX LY LZ] [-threads N] [-steps N] [-relax N] "
-                 "[-energy 0|1] [-spectral 0|1] [-vector 0|1] [-parallel]\n";
+                 "[-energy 0|1] [-spectral 0|1] [-vector 0|1] [-shuffle SEED] [-spaceOrder 0|1] [-parallel]\n";
     std::exit(1);
 }
 
@@ -68,6 +75,8 @@ Options parse(int argc, char** argv) {
             else if (a == "-energy") o.energy = std::stoi(next()) != 0;
             else if (a == "-spectral") o.spectral = std::stoi(next()) != 0;
             else if (a == "-vector") o.vector = std::stoi(next()) != 0;
+            else if (a == "-shuffle") o.shuffle = static_cast<unsigned>(std::stoul(next()));
+            else if (a == "-spaceOrder") o.spaceOrder = std::stoi(next()) != 0;
             else if (a == "-parallel") o.parallel = true;
             else if (a == "-help" || a == "--help") usage("help");
             else usage("unknown option " + a);
@@ -128,15 +137,21 @@ int main(int argc, char** argv) {
         if (!in) usage("cannot open input file '" + opt.input + "'");
         std::string line;
         long lineNo = 0;
+        std::vector<std::array<double, 7>> spheres;
         while (std::getline(in, line)) {
             ++lineNo;
             if (line.empty() || line[0] == '#') continue;
             std::istringstream fields(line);
-            double x, y, z, r, vx, vy, vz;
-            if (!(fields >> x >> y >> z >> r >> vx >> vy >> vz))
+            std::array<double, 7> v;
+            if (!(fields >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5] >> v[6]))
                 usage(opt.input + ":" + std::to_string(lineNo) + ": expected 'x y z r vx vy vz'");
-            sim.addSphere(Vec3(x, y, z), r, material, Vec3(vx, vy, vz));
+            spheres.push_back(v);
         }
+        if (opt.shuffle != 0) {
+            std::mt19937_64 rng(opt.shuffle);
+            for (std::size_t k = spheres.size(); k > 1; --k) std::swap(spheres[k - 1], spheres[rng() % k]);
+        }
+        for (const auto& v : spheres) sim.addSphere(Vec3(v[0], v[1], v[2]), v[3], material, Vec3(v[4], v[5], v[6]));
         bdem::core::WallMaterial wall;
         wall.normalStiffness = wall.shearStiffness = 1e8;
         wall.friction = 0.5;
@@ -149,10 +164,18 @@ int main(int argc, char** argv) {
             top[d] = opt.box[d];
             sim.addPlane(std::string("high") + "xyz"[d], top, -normal, wall);
         }
+        if (opt.spaceOrder) {
+            bdem::core::State state = sim.saveState();
+            state.prepared = false; // not stepped yet: no history
+            bdem::core::spatialOrder(state);
+            sim.loadState(state);
+        }
         sim.setTimeStep(1e-6);
         const double critical = sim.criticalTimeStep();
         std::printf("spheres %zu, processes %d, threads %d, steps %ld (relax %ld), energy ledger %s, pair law %s\n", sim.sphereCount(),
                     processes, opt.threads, opt.steps, opt.relax, opt.energy ? "on" : "off", opt.vector ? "on vector lanes" : "one pair at a time");
+        std::printf("sphere order: %s%s\n", opt.shuffle != 0 ? ("shuffled (seed " + std::to_string(opt.shuffle) + ")").c_str() : "the input's",
+                    opt.spaceOrder ? ", then renumbered in space order" : "");
         std::printf("time step %.3g s = %.2f of the critical step %.3g s\n", sim.timeStep(),
                     sim.timeStep() / critical, critical);
         if (opt.relax > 0) sim.step(opt.relax);

@@ -12,6 +12,7 @@ add_library(bdem_core
   src/Guards.cpp
   src/SimulationState.cpp
   src/Mirror.cpp
+  src/SpatialOrder.cpp
 )
 add_library(bdem::core ALIAS bdem_core)
 target_include_directories(bdem_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

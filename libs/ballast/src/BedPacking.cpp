@@ -77,25 +77,27 @@ std::vector<Placed> placeWithoutOverlaps(const std::vector<ClusterTemplate>& tem
     return placed;
 }
 
-/// The compacted bed cut to the section by the centroid rule: the clumps whose centroid lies outside go
-/// (clump c is particle c of the placement, so `keptTemplate` gets the indices of those that stay). The
-/// floor and ends stay; the plate and the vertical sides go (the neighbour lists are rebuilt on loading).
+/// The compacted bed cut to the section by the centroid rule: the clumps whose centroid lies outside go.
+/// The floor and ends stay; the plate and the vertical sides go (the neighbour lists are rebuilt on
+/// loading). What stays is put in space order again, since the rain mixed it; a particle's group is the
+/// index of its template, so `keptTemplate` gets the template of each clump that stays.
 core::State trimToSection(const core::State& compacted, const geometry::BedSection& section, bool periodic,
                           std::vector<double>& keptTemplate) {
     std::vector<bool> keep(compacted.radius.size(), true);
-    keptTemplate.clear();
     for (std::size_t c = 0; c < compacted.clumpMass.size(); ++c) {
         const Vec3& x = compacted.clumpPosition[c];
-        if (section.base().contains(geometry::Vec2(x.x(), x.z()))) keptTemplate.push_back(static_cast<double>(c));
-        else
+        if (!section.base().contains(geometry::Vec2(x.x(), x.z())))
             for (int k = compacted.clumpBegin[c]; k < compacted.clumpEnd[c]; ++k) keep[k] = false;
     }
     core::State state = core::keepSpheres(compacted, keep);
+    state.prepared = false;
+    core::spatialOrder(state);
+    keptTemplate.clear();
+    for (const std::int32_t first : state.clumpBegin) keptTemplate.push_back(static_cast<double>(state.group[first]));
     std::vector<core::Wall> walls;
     for (const core::Wall& w : state.walls)
         if (w.name == "floor" || (!periodic && (w.name == "endLow" || w.name == "endHigh"))) walls.push_back(w);
     state.walls = walls;
-    state.prepared = false;
     state.energyStarted = false;
     return state;
 }
@@ -217,7 +219,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
             sim.addPlane("endLow", Vec3(0, 0, 0), Vec3(0, 1, 0), materials.wall);
             sim.addPlane("endHigh", Vec3(0, length, 0), Vec3(0, -1, 0), materials.wall);
         }
-        // clump c is particle c of the placement order, so the clump index names its template
+        // a particle's group is the index of its template: the clumps are renumbered below
         for (std::size_t p = 0; p < placed.size(); ++p) {
             const core::MassProperties props = clusterMassProperties(placed[p].centres, placed[p].radius, scaled.density);
             sim.addClump(placed[p].centres, std::vector<double>(placed[p].centres.size(), placed[p].radius), ballast, &props,
@@ -230,7 +232,11 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
         values["placed"] = {static_cast<double>(placed.size())};
         values["columnTop"] = {columnTop};
         values["rng"] = rngAsNumbers(rng);
+        // placed band by band, at random across each band, which is the worst order for the caches
+        // (doc/engine.md, "Spheres in space order")
         state = sim.saveState();
+        state.prepared = false; // nothing touches yet: the neighbour tables hold no history to lose
+        core::spatialOrder(state);
         chain.end(state);
     } else if (!restoreRng(rng, values["rng"])) {
         throw InputError(checkpoints.resumeSource + ": the checkpoint holds no valid random-number state; start again with -overwrite");
