@@ -52,7 +52,10 @@ const config::Schema& packBedDict() {
             .real("relax.ratio", defaults.relaxRatio, positive(),
                   "equilibrium: mean unbalanced force / mean contact force below this [-]")
             .real("relax.maxTime", defaults.relaxMaxTime, positive(),
-                  "longest simulated relaxation; ending it neither at the ratio nor at rest by creep is an error [s]");
+                  "longest simulated time of each of the settle, unload and bonded relaxations, at the real bed's "
+                  "pace: the unload phase (scaled masses under the real weight, so the real motion slowed down) may "
+                  "run sqrt(packing.densityScale) times it; the bonded one ending neither at the ratio nor at rest "
+                  "by creep is an error [s]");
         // settling, unloading and the bonded relaxation
         apps::addCreepKeys(s, {defaults.relaxCreepSpeed, defaults.relaxCreepWindow, defaults.relaxCreepRatio});
         s.integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e7),

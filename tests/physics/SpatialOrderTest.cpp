@@ -166,3 +166,12 @@ TEST(SpatialOrder, RefusesAStateWithNeighbourTables) {
     state.prepared = true;
     EXPECT_THROW(core::spatialOrder(state), std::logic_error);
 }
+
+TEST(SpatialOrder, DropsTheStaleTablesOfAnUnpreparedState) {
+    core::State state = shuffledBed(); // saved mid-run, then marked unprepared: its tables are of the old numbers
+    ASSERT_FALSE(state.pairJ.empty());
+    core::spatialOrder(state);
+    EXPECT_TRUE(state.pairStart.empty() && state.pairJ.empty() && state.pairShear.empty());
+    EXPECT_TRUE(state.wallStart.empty() && state.mirrorI.empty());
+    EXPECT_FALSE(state.prepared);
+}

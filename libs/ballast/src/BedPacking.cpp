@@ -337,7 +337,14 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
         if (start == PhaseChain::Start::Fresh) state.settings.gravity = Vec3(0, 0, -settings.gravity / settings.densityScale);
         core::Simulation bed;
         bed.loadState(state);
-        chain.run(bed, settings.relaxRatio, settings.relaxMaxTime);
+        // Scaled masses under the real weight: the real bed's motion, sqrt(densityScale) times slower, so its
+        // creep and its time limit are taken at the real bed's pace (in the settle phase the weight is scaled
+        // too: not so). Coming to rest here, as rigid particles at their long step, is several times cheaper
+        // than in the bonded relaxation (doc/case.md, packBed).
+        const double timeScale = std::sqrt(settings.densityScale);
+        chain.setCreepTimeScale(timeScale);
+        chain.run(bed, settings.relaxRatio, settings.relaxMaxTime * timeScale);
+        chain.setCreepTimeScale(1.0);
         state = bed.saveState();
         chain.end(state);
     }

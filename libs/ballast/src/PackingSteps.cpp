@@ -111,11 +111,20 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
         // The creep is measured over whole windows, not from the velocities: rattlers and the bed's
         // elastic ringing move the mass centre back and forth, a creeping slope moves it down.
         bool creepCalm = false;
-        if (watchCreep && sim.time() - windowStart >= settings.creepWindow) {
+        if (watchCreep && sim.time() - windowStart >= settings.creepWindow * settings.creepTimeScale) {
             const double height = sim.freeMassCentre().z();
-            report.creepSpeed = (windowHeight - height) / (sim.time() - windowStart);
+            report.creepSpeed = (windowHeight - height) / (sim.time() - windowStart) * settings.creepTimeScale;
             const bool calmWindow = std::abs(report.creepSpeed) < settings.creepSpeed && ratio < settings.creepRatio;
             calmWindows = calmWindow ? calmWindows + 1 : 0;
+            // each window in the log: how fast a bed comes to rest decides whether a long relaxation is
+            // worth waiting for, and the last window alone does not show that
+            Log::instance().line(name + ": creep window to t = " + formatNumber(sim.time()) + " s: mass centre sank " +
+                                 formatNumber(report.creepSpeed) + " m/s (at rest below " + formatNumber(settings.creepSpeed) +
+                                 "), ratio " + formatNumber(ratio) + " (below " + formatNumber(settings.creepRatio) + "), " +
+                                 std::to_string(calmWindows) + " of " + std::to_string(settings.creepWindows) + " calm windows" +
+                                 (settings.creepTimeScale != 1.0 ? "; the speed at the real masses, " + formatNumber(settings.creepTimeScale) +
+                                                                       " times the simulated one"
+                                                                 : std::string()));
             windowStart = sim.time();
             windowHeight = height;
             creepCalm = calmWindows >= settings.creepWindows;
@@ -255,6 +264,8 @@ void PhaseChain::setCreepCriterion(double speed, double window, double ratioCap)
     control_.creepWindow = window;
     control_.creepRatio = ratioCap;
 }
+
+void PhaseChain::setCreepTimeScale(double simulatedPerReal) { control_.creepTimeScale = simulatedPerReal; }
 
 void PhaseChain::record(PhaseReport report) {
     report.name = names_.back();

@@ -66,6 +66,11 @@ struct PhaseControl {
     double creepWindow = 0.05;
     double creepRatio = 0.05;
     int creepWindows = 2;
+    /// Simulated seconds per real second: a bed whose masses are all scaled by S under its real weight moves
+    /// as the real bed does, sqrt(S) times slower. Its windows then last creepWindow * creepTimeScale of
+    /// simulated time and its creep speeds are multiplied by creepTimeScale, so creepSpeed and creepWindow
+    /// keep their meaning at the real density (1: the masses are the real ones).
+    double creepTimeScale = 1.0;
 };
 
 /// Step until the particle ratio is below ratioTarget (checked every checkInterval steps), or the bed
@@ -104,6 +109,8 @@ public:
                     const std::function<bool()>& ready = {}, bool waitForKineticDecay = true, bool checkpointsWithin = true);
     /// The creep criterion of the phases run from now on (PhaseControl::creepSpeed; 0: off).
     void setCreepCriterion(double speed, double window, double ratioCap);
+    /// PhaseControl::creepTimeScale of the phases run from now on.
+    void setCreepTimeScale(double simulatedPerReal);
     /// How many phases have begun (done ones included).
     std::size_t begun() const { return names_.size(); }
     /// The report of a phase begun that does not step (placement).

@@ -307,6 +307,14 @@ void keepClumpRows(State& s, const std::vector<bool>& keep) {
         if (c >= 0) c = newClump[c];
 }
 
+void dropNeighbourTables(State& s) {
+    forEachColumn(s, Drop{});
+    // the step limit's warm start too: it belongs to the bodies and contacts of the run before
+    for (auto* mode : {&s.stepModeTranslation, &s.stepModeRotation, &s.clumpStepModeTranslation, &s.clumpStepModeRotation})
+        mode->clear();
+    s.prepared = false;
+}
+
 State Simulation::saveState() const {
     if (inertiaScaled())
         throw std::logic_error("saveState: the masses are density-scaled; call removeInertiaScaling() first");
@@ -332,11 +340,7 @@ void Simulation::loadState(const State& s) {
     if (!s.prepared) {
         // the first step prepares everything, as for a new scene: no history is carried into it from
         // neighbour tables that may belong to other spheres or walls (after keepSpheres or a wall change)
-        forEachColumn(st_, Drop{});
-        // the step limit's warm start too: it belongs to the bodies and contacts of the run before
-        for (auto* mode : {&st_.stepModeTranslation, &st_.stepModeRotation, &st_.clumpStepModeTranslation, &st_.clumpStepModeRotation})
-            mode->clear();
-        st_.prepared = false;
+        dropNeighbourTables(st_);
         return;
     }
     // A state saved while the ledger was off has none of its columns: the ledger starts afresh at the

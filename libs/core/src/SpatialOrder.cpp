@@ -1,6 +1,6 @@
 // Renumbering a saved state so that bodies close in space are close in memory. The step reads each
 // candidate partner's motion by its index; in placement order (random within each band of a rain) those
-// reads miss the caches, and the settled 100k benchmark bed ran 1.4 times slower shuffled than in a
+// reads miss the caches, and the settled 100k benchmark bed ran 1.46 to 1.50 times slower shuffled than in a
 // space-filling order (doc/engine.md, "Spheres in space order").
 #include "bdem/core/State.h"
 
@@ -59,6 +59,8 @@ struct Unit {
 std::vector<std::int32_t> spatialOrder(State& s) {
     if (s.prepared)
         throw std::logic_error("spatialOrder: the state holds neighbour tables; renumber only a state without them");
+    // an unprepared state may still hold the tables of its last run, under the old numbers
+    dropNeighbourTables(s);
     const auto n = static_cast<std::int32_t>(s.radius.size());
     std::vector<Unit> units;
     for (std::int32_t k = 0; k < n;) {

@@ -18,10 +18,12 @@ constexpr double kRadius = 0.01;
 
 /// Spheres resting on a floor plane under damped gravity; with `faller`, one more sphere 1 m above the
 /// others that falls freely for the whole phase (it weighs, touches nothing, and sinks ever faster).
-core::Simulation restingRow(bool faller) {
+/// massScale: every mass that many times the real one under the real weight (gravity divided by it), as
+/// packBed's unload phase runs.
+core::Simulation restingRow(bool faller, double massScale = 1.0) {
     core::Simulation sim;
-    sim.setSettings(test::settings(Vec3(0, 0, -9.81), 0.7));
-    const int m = sim.addMaterial(test::material(1e5, 1e5, 0.5));
+    sim.setSettings(test::settings(Vec3(0, 0, -9.81 / massScale), 0.7));
+    const int m = sim.addMaterial(test::material(1e5, 1e5, 0.5, 2600.0 * massScale));
     sim.addPlane("floor", Vec3::Zero(), Vec3::UnitZ(), test::wallMaterial(1e5, 1e5, 0.5));
     for (int k = 0; k < 3; ++k) sim.addSphere(Vec3(4 * kRadius * k, 0, kRadius), kRadius, m);
     if (faller) sim.addSphere(Vec3(0.5, 0, 1.0), kRadius, m);
@@ -71,6 +73,21 @@ TEST(PhaseCreepCriterion, ASinkingBodyIsNotAtRest) {
     // the faller falls at (1 - 0.7) g at least (the local damping takes 0.7 of its weight): after 0.1 s
     // it moves at about 0.3 m/s, the mass centre of four at a quarter of that
     EXPECT_GT(report.creepSpeed, 0.03);
+}
+
+TEST(PhaseCreepCriterion, ABedOfScaledMassesIsJudgedAtTheRealPace) {
+    // four times the masses under the same weight: the same motion, twice as slow, with a step twice as
+    // long; at that time scale the windows and the speed are those of the real bed
+    core::Simulation real = restingRow(true), scaled = restingRow(true, 4.0);
+    const PhaseControl control = creepControl(1e-4, 0.01, 1.0);
+    PhaseControl scaledControl = control;
+    scaledControl.creepTimeScale = 2.0;
+    const PhaseReport atReal = runPhase(real, "relax", kUnreachableRatio, 0.1, control, {}, {}, false);
+    const PhaseReport atScaled = runPhase(scaled, "relax", kUnreachableRatio, 0.2, scaledControl, {}, {}, false);
+    ASSERT_GT(atReal.creepSpeed, 0.03);
+    EXPECT_NEAR(scaled.timeStep(), 2.0 * real.timeStep(), 1e-12 * real.timeStep());
+    EXPECT_EQ(atScaled.steps, atReal.steps);
+    EXPECT_NEAR(atScaled.creepSpeed, atReal.creepSpeed, 1e-6 * atReal.creepSpeed);
 }
 
 TEST(PhaseCreepCriterion, TheRatioCapKeepsABedOutOfBalanceFromRest) {

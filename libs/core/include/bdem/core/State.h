@@ -413,11 +413,16 @@ void validateState(const State& state, const std::string& source = "state");
 /// the contact history of what stays is kept.
 State keepSpheres(const State& state, const std::vector<bool>& keep);
 
+/// Empties the neighbour tables and the step limit's warm start, and marks the state unprepared: what a
+/// state keeps when its spheres or walls change under it, so that nothing stale is saved or read.
+void dropNeighbourTables(State& state);
+
 /// Renumbers the spheres of a state without neighbour tables so that bodies near each other in space sit
 /// near each other in memory: the bodies (a clump, a bonded cluster as consecutive free spheres of one
 /// group, a free sphere) are put in Z-order of their centres, each keeping its members together and in
 /// their order; the clumps follow their members. Bonds and break records are renumbered, groups and
-/// everything else stay. Returns the old index of each new sphere, for indices held outside the state.
+/// everything else stay; stale neighbour tables of an unprepared state are dropped. Returns the old index of
+/// each new sphere, for indices held outside the state.
 /// A function of the state alone (a stable sort), so a run stays the same for any thread count.
 std::vector<std::int32_t> spatialOrder(State& state);
 
