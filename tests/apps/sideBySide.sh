@@ -60,7 +60,7 @@ rm tool/log.fakeTool
 grep -q -- "-threads" tool/log.fakeTool && fail "without BDEM_THREADS the tool got -threads: $(cat tool/log.fakeTool)"
 
 # a run that was stopped (its .running mark left behind) runs again, with -resume where the tool takes
-# it; a finished run is skipped; a failed one leaves log.NAME.failed and no mark
+# it, and its log then holds both pieces; a finished run is skipped; a failed one leaves log.NAME.failed and no mark
 printf '#!/usr/bin/env bash\n[ "$1" = -help ] && { echo "  -resume  continue from the last checkpoint"; exit 0; }\necho "resumable $*"\n' > bin/resumableTool
 printf '#!/usr/bin/env bash\n[ "$1" = -help ] && exit 0\necho "plain $*"\n' > bin/plainTool
 printf '#!/usr/bin/env bash\n[ "$1" = -help ] && exit 0\necho "broken $*"; exit 4\n' > bin/brokenTool
@@ -70,7 +70,11 @@ for t in resumableTool plainTool; do
   said=$(cd tool && PATH="$work/bin:$PATH" runTool "$t") || fail "runTool $t after a stopped run failed"
   grep -q "again.*stopped before it finished" <<<"$said" || fail "runTool $t does not say the run before was stopped: $said"
   [ -f "tool/log.$t.running" ] && fail "runTool $t left its .running mark after a finished run"
-  grep -q "half a run" "tool/log.$t" && fail "the stopped run's log was taken for the new one ($t)"
+  # one log for the run in two pieces: the stopped piece, the mark where it stopped, the new run's output
+  [ "$(head -n 1 "tool/log.$t")" = "half a run" ] || fail "log.$t does not begin with the stopped piece: $(cat "tool/log.$t")"
+  grep -q "^---- stopped; run again on " "tool/log.$t" || fail "log.$t does not mark where the run was stopped"
+  tail -n 1 "tool/log.$t" | grep -q "^${t%Tool} " || fail "log.$t does not end with the new run's output: $(cat "tool/log.$t")"
+  [ -e "tool/log.$t.stopped" ] && fail "log.$t.stopped stayed after the run finished"
 done
 grep -q -- "-resume" tool/log.resumableTool || fail "a stopped tool that takes -resume was not resumed: $(cat tool/log.resumableTool)"
 grep -q -- "-resume" tool/log.plainTool && fail "-resume given to a tool that does not take it: $(cat tool/log.plainTool)"

@@ -47,5 +47,9 @@ cmp -s stages/runCyclic/state.sums "$fixture/stages/runCyclic/state.sums" ||
 for tool in pushLateral analyseBreakage; do [ -f "stages/$tool/stageInfo" ] || fail "Allrun did not go on to $tool"; done
 [ -e log.runCyclic.running ] && fail "the mark stayed after runCyclic finished"
 [ -e log.runCyclic.stopped ] && fail "the stopped run's log stayed after the run finished"
+# one log for the run made in two pieces: the stopped piece's banner, then the resumed piece's
+[ "$(grep -c '^  command: runCyclic' log.runCyclic)" = 2 ] ||
+  fail "log.runCyclic does not hold both pieces of the run: $(grep -c '^  command: runCyclic' log.runCyclic) banners"
+grep -q "^---- stopped; run again on " log.runCyclic || fail "log.runCyclic does not mark where the run was stopped"
 [ "$failures" = 0 ] && echo "allrunResume: Allrun killed during runCyclic, run again: resumed from the checkpoint, same state"
 exit "$((failures > 0))"
