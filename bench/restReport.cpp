@@ -5,8 +5,11 @@
 // jammed between two walls), and the bodies with the largest net force. doc/engine.md ("Why the small
 // beds reach the ratio") is what it found.
 //
-// Usage: restReport STAGE_FOLDER [STEPS [REPORTS]]   (default 100000 steps, 5 reports; the automatic
-// step at the tools' default safety 0.5, the state's other settings as saved)
+// Usage: restReport STAGE_FOLDER [STEPS [REPORTS [SAFETY [DAMPING [FRICTION_FACTOR]]]]]   (default 100000
+// steps, 5 reports, the automatic step at the tools' default safety 0.5, the state's local damping and
+// particle friction; the state's other settings as saved). SAFETY, DAMPING and FRICTION_FACTOR (times
+// every sphere material's friction) tell what a creep is: one that scales with the step is numerical,
+// one that the damping slows and more friction stops is a frictional flow the damping only resists.
 #include "bdem/base/Error.h"
 #include "bdem/caseio/StateFile.h"
 #include "bdem/core/Simulation.h"
@@ -90,17 +93,26 @@ void reportContacts(const bdem::core::State& state) {
 
 int main(int argc, char** argv) {
     if (argc < 2) {
-        std::cerr << "usage: restReport STAGE_FOLDER [STEPS [REPORTS]]\n";
+        std::cerr << "usage: restReport STAGE_FOLDER [STEPS [REPORTS [SAFETY [DAMPING [FRICTION_FACTOR]]]]]\n";
         return 2;
     }
     try {
         const long steps = argc > 2 ? std::stol(argv[2]) : 100000;
         const long reports = argc > 3 ? std::max(1L, std::stol(argv[3])) : 5;
         bdem::core::Simulation sim;
-        sim.loadState(bdem::caseio::readState(argv[1]));
-        sim.setAutomaticTimeStep(0.5); // the tools' default run.timeStepSafety
-        std::printf("%s: %zu spheres, %zu clumps, step %.3g s, local damping %.2f\n", argv[1], sim.sphereCount(), sim.clumpCount(),
-                    sim.timeStep(), sim.settings().localDamping);
+        bdem::core::State saved = bdem::caseio::readState(argv[1]);
+        if (argc > 6)
+            for (bdem::core::Material& material : saved.materials) material.friction *= std::stod(argv[6]);
+        sim.loadState(saved);
+        if (argc > 5) {
+            bdem::core::Settings settings = sim.settings();
+            settings.localDamping = std::stod(argv[5]);
+            sim.setSettings(settings);
+        }
+        sim.setAutomaticTimeStep(argc > 4 ? std::stod(argv[4]) : 0.5); // default: the tools' run.timeStepSafety
+        std::printf("%s: %zu spheres, %zu clumps, step %.3g s, local damping %.2f, friction %.3g\n", argv[1], sim.sphereCount(),
+                    sim.clumpCount(), sim.timeStep(), sim.settings().localDamping,
+                    sim.materials().empty() ? 0.0 : sim.materials().front().friction);
         double previousHeight = NAN, previousTime = sim.time();
         for (long r = 0; r <= reports; ++r) {
             if (r > 0) sim.step(steps / reports);

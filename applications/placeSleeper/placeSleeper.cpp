@@ -166,6 +166,7 @@ void place(tool::Context& ctx) {
     const ballast::MaterialSet materials = apps::readMaterials(ctx.dictionary("constant/materials"));
     const geometry::BedSection section(apps::readBedSection(ctx.dictionary("constant/bedSection")), "constant/bedSection");
     const auto [solid, fasteners] = readSleeper(ctx);
+    ballast::requireSleeperFits(solid, section); // before the bed is read: a case that cannot work fails at once
     const config::Dictionary& dict = ctx.dictionary("system/placeSleeperDict");
     const auto settings = readSettings(dict, ctx.threads(), ctx.progressInterval());
 

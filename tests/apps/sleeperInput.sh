@@ -40,5 +40,17 @@ expect 1 "centreLength" -- "${place[@]}" -set profile.centreLength=0.08
 expect 1 "sleeper.sphereRadius.*no sphere fits" -- "${place[@]}" -set sleeper.sphereRadius=0.05
 expect 1 "more than the model length" -- "${place[@]}" -set profile.baseWidth=0.2 -set profile.topWidth=0.1
 [ "$(cat stages/*/stageInfo | md5sum)" = "$before" ] || fail "a refused run changed a stage"
+# Every shipped preset's sleeper fits its bay, and a bay that cannot hold its sleeper is refused before
+# the bed is read. In a case whose packBed stage is only a stub stageInfo, placeSleeper with a preset that
+# fits gets past the check and stops where it reads the stub. The engineering preset's bay was once
+# 0.3 m, narrower than its 0.32 m sleeper, which showed only after 77 minutes of packing.
+mkdir -p "$work/stub/system" "$work/stub/constant" "$work/stub/stages/packBed"
+touch "$work/stub/system/placeSleeperDict" "$work/stub/constant/"{sleeper,materials,bedSection} "$work/stub/stages/packBed/stageInfo"
+for preset in $(ls "$here/../../etc/presets"); do
+  expect 1 "packBed/stageInfo' has no stageInfoChecksum" -- "$bin/placeSleeper" -case "$work/stub" -set run.preset="$preset"
+done
+expect 1 "0.32 m wide, more than the model length 0.3 m.*section.modelLength" -- \
+  "$bin/placeSleeper" -case "$work/stub" -set run.preset=engineering -set section.modelLength=0.3
+[ ! -e "$work/stub/stages/placeSleeper" ] || fail "a refused placeSleeper wrote its stage"
 [ "$failures" = 0 ] && echo "sleeper input: all checks passed"
 exit "$failures"

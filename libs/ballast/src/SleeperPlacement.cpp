@@ -121,6 +121,29 @@ bool sphereTouchesSolid(const geometry::Solid& solid, const Vec3& x, double r, d
     return solid.distanceToSurface(x) < r * (1.0 - tolerance);
 }
 
+namespace {
+
+// the shift that puts the sleeper's own frame at its design place: base at the section's thickness,
+// centred on the bay
+Vec3 designOffsetOf(const geometry::Solid& solidInOwnFrame, const geometry::BedSection& section) {
+    return Vec3(0.0, 0.5 * section.size().modelLength, section.size().thickness - solidInOwnFrame.lower().z());
+}
+
+} // namespace
+
+void requireSleeperFits(const geometry::Solid& solidInOwnFrame, const geometry::BedSection& section) {
+    const double length = section.size().modelLength;
+    const geometry::Solid atDesign = solidInOwnFrame.transformed(Mat3::Identity(), designOffsetOf(solidInOwnFrame, section));
+    if (atDesign.lower().y() < 0 || atDesign.upper().y() > length)
+        throw InputError("constant/sleeper: the sleeper is " + formatNumber(atDesign.upper().y() - atDesign.lower().y()) +
+                         " m wide, more than the model length " + formatNumber(length) +
+                         " m (section.modelLength in constant/bedSection: the bay along the track must hold its sleeper)");
+    if (atDesign.upper().x() > section.halfWidthAtSleeperBase() || atDesign.lower().x() < -section.halfWidthAtSleeperBase())
+        throw InputError("constant/sleeper: the sleeper (half length " + formatNumber(atDesign.upper().x()) +
+                         " m) reaches beyond the bed top (half width " + formatNumber(section.halfWidthAtSleeperBase()) +
+                         " m at the sleeper base; section.topWidth in constant/bedSection)");
+}
+
 SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<ClusterTemplate>& templates,
                                     const geometry::BedSection& section, const MaterialSet& materials,
                                     const geometry::Solid& solidInOwnFrame, const std::vector<Vec3>& fasteners,
@@ -138,18 +161,11 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     if (templates.empty()) throw InputError("placeSleeper: the gradation stage holds no particles to fill the cribs with");
     if (!bed.clumpMass.empty())
         throw InputError("placeSleeper: the input stage already holds a rigid body (a sleeper?); give -from packBed");
+    requireSleeperFits(solidInOwnFrame, section);
     const double length = section.size().modelLength;
     const double design = section.size().thickness;
-    const Vec3 designOffset(0.0, 0.5 * length, design - solidInOwnFrame.lower().z());
+    const Vec3 designOffset = designOffsetOf(solidInOwnFrame, section);
     const geometry::Solid atDesign = solidInOwnFrame.transformed(Mat3::Identity(), designOffset);
-    if (atDesign.lower().y() < 0 || atDesign.upper().y() > length)
-        throw InputError("constant/sleeper: the sleeper is " + formatNumber(atDesign.upper().y() - atDesign.lower().y()) +
-                         " m wide, more than the model length " + formatNumber(length) +
-                         " m (section.modelLength in constant/bedSection)");
-    if (atDesign.upper().x() > section.halfWidthAtSleeperBase() || atDesign.lower().x() < -section.halfWidthAtSleeperBase())
-        throw InputError("constant/sleeper: the sleeper (half length " + formatNumber(atDesign.upper().x()) +
-                         " m) reaches beyond the bed top (half width " + formatNumber(section.halfWidthAtSleeperBase()) +
-                         " m at the sleeper base; section.topWidth in constant/bedSection)");
     if (std::abs(atDesign.upper().x() - section.size().shoulderStart) > 1e-3)
         log.line("note: the shoulder heap begins at |x| = " + formatNumber(section.size().shoulderStart) +
                  " m (section.shoulderStart) but the sleeper ends at " + formatNumber(atDesign.upper().x()) + " m");

@@ -80,6 +80,11 @@ struct SleeperPlacementResult {
     std::vector<PhaseReport> phases;
 };
 
+/// Throws InputError when `solidInOwnFrame` (base at z = 0, centred), at its design place (base at the
+/// section's thickness, centred on the bay), does not fit the section: wider than the bay along the track
+/// or longer than the bed top. It needs no bed, so a tool can check a case before hours of work on it.
+void requireSleeperFits(const geometry::Solid& solidInOwnFrame, const geometry::BedSection& section);
+
 /// `solid` and `fasteners` are in the sleeper's own frame (base at z = 0, centred); it is placed with
 /// its base at the section's thickness, centred on the slice. Throws InputError when it does not fit
 /// the bed, NumericalError when the relaxation does not converge. With checkpoints.sink, checkpoints
