@@ -10,7 +10,10 @@
 // particle friction; the state's other settings as saved). SAFETY, DAMPING and FRICTION_FACTOR (times
 // every sphere material's friction) tell what a creep is: one that scales with the step is numerical,
 // one that the damping slows and more friction stops is a frictional flow the damping only resists.
+// It ends with the step loop's speed on 1 thread and its time per phase: a bench of a tool's own bed.
 #include "bdem/base/Error.h"
+#include "bdem/base/Log.h"
+#include "bdem/base/Progress.h"
 #include "bdem/caseio/StateFile.h"
 #include "bdem/core/Simulation.h"
 
@@ -89,6 +92,23 @@ void reportContacts(const bdem::core::State& state) {
                 all > static_cast<double>(outliers) ? (pairSum + wallSum - outlierSum) / (all - static_cast<double>(outliers)) : 0.0);
 }
 
+/// Argument k as a number in [low, high], or an error that names it and its range (not std::stod's bare
+/// "stod").
+double numberArgument(char** argv, int k, const char* name, double low, double high) {
+    const std::string text = argv[k];
+    std::size_t used = 0;
+    double value = NAN;
+    try {
+        value = std::stod(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used == 0 || used != text.size() || !(value >= low && value <= high))
+        throw bdem::InputError("restReport: argument " + std::to_string(k) + " (" + name + ") is '" + text + "'; allowed: a number in [" +
+                               bdem::formatNumber(low) + ", " + bdem::formatNumber(high) + "]");
+    return value;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -97,25 +117,34 @@ int main(int argc, char** argv) {
         return 2;
     }
     try {
-        const long steps = argc > 2 ? std::stol(argv[2]) : 100000;
-        const long reports = argc > 3 ? std::max(1L, std::stol(argv[3])) : 5;
+        const long steps = argc > 2 ? std::lround(numberArgument(argv, 2, "STEPS", 1, 1e12)) : 100000;
+        const long reports = argc > 3 ? std::lround(numberArgument(argv, 3, "REPORTS", 1, 1e6)) : 5;
+        const double safety = argc > 4 ? numberArgument(argv, 4, "SAFETY", 1e-3, 1) : 0.5; // the tools' run.timeStepSafety
+        const double damping = argc > 5 ? numberArgument(argv, 5, "DAMPING", 0, 0.999) : NAN;
+        const double frictionFactor = argc > 6 ? numberArgument(argv, 6, "FRICTION_FACTOR", 0, 1e3) : 1;
         bdem::core::Simulation sim;
         bdem::core::State saved = bdem::caseio::readState(argv[1]);
         if (argc > 6)
-            for (bdem::core::Material& material : saved.materials) material.friction *= std::stod(argv[6]);
+            for (bdem::core::Material& material : saved.materials) material.friction *= frictionFactor;
         sim.loadState(saved);
         if (argc > 5) {
             bdem::core::Settings settings = sim.settings();
-            settings.localDamping = std::stod(argv[5]);
+            settings.localDamping = damping;
             sim.setSettings(settings);
         }
-        sim.setAutomaticTimeStep(argc > 4 ? std::stod(argv[4]) : 0.5); // default: the tools' run.timeStepSafety
+        sim.setAutomaticTimeStep(safety);
         std::printf("%s: %zu spheres, %zu clumps, step %.3g s, local damping %.2f, friction %.3g\n", argv[1], sim.sphereCount(),
                     sim.clumpCount(), sim.timeStep(), sim.settings().localDamping,
                     sim.materials().empty() ? 0.0 : sim.materials().front().friction);
         double previousHeight = NAN, previousTime = sim.time();
+        double stepSeconds = 0;
+        bdem::setPhaseTiming(true);
         for (long r = 0; r <= reports; ++r) {
-            if (r > 0) sim.step(steps / reports);
+            if (r > 0) {
+                bdem::Stopwatch clock;
+                sim.step(steps / reports);
+                stepSeconds += clock.seconds();
+            }
             std::vector<Body> bodies = freeBodies(sim);
             if (bodies.empty()) throw bdem::InputError(std::string(argv[1]) + ": no free body to report on");
             double mass = 0, height = 0, widest = 0;
@@ -151,6 +180,10 @@ int main(int argc, char** argv) {
             previousHeight = height;
             previousTime = sim.time();
         }
+        // the step loop alone, 1 thread: a bench of the stage's own bed (doc/engine.md, "Performance")
+        const double sphereSteps = static_cast<double>(steps / reports * reports) * static_cast<double>(sim.sphereCount());
+        std::printf("step loop: %.3g s, %.3g sphere-steps/s; time per phase: %s\n", stepSeconds, sphereSteps / stepSeconds,
+                    bdem::phaseShares(stepSeconds).c_str());
         return 0;
     } catch (const std::exception& e) {
         std::cerr << argv[1] << ": " << e.what() << "\n";

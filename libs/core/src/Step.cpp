@@ -7,6 +7,7 @@
 #include "bdem/base/Error.h"
 #include "bdem/base/Progress.h"
 #include "bdem/core/ContactForces.h"
+#include "bdem/core/Rotation.h"
 #include "bdem/core/Simulation.h"
 
 #include <omp.h>
@@ -565,14 +566,29 @@ void Simulation::gatherAndIntegrate(bool keepPrevious) {
 }
 
 namespace {
-/// Rotate vector v about coordinate axis k by angle theta.
-inline Vec3 rotateAboutAxis(const Vec3& v, int k, double theta) {
-    const double c = std::cos(theta), s = std::sin(theta);
-    const int a = (k + 1) % 3, b = (k + 2) % 3;
-    Vec3 r = v;
-    r[a] = c * v[a] - s * v[b];
-    r[b] = s * v[a] + c * v[b];
-    return r;
+/// One drift of the free-rotor splitting about body axis Axis: the body-frame angular momentum pi turns
+/// by -theta about the axis and the orientation q by +theta. The axis is a template argument so that pi
+/// stays in registers: with a run-time axis the compiler wrote two components to the stack and read them
+/// back as one vector, a stalled store-to-load forward that cost a tenth of a rigid bed's step. One
+/// sine and cosine of the half angle serve both turns (the full angle's by the double-angle formulas),
+/// and the product with the turn's quaternion, which has one vector component, is written out.
+template <int Axis>
+inline void driftAboutBodyAxis(Vec3& pi, Quat& q, const Vec3& inertia, double fraction, double dt) {
+    constexpr int a = (Axis + 1) % 3, b = (Axis + 2) % 3;
+    const double theta = fraction * dt * pi[Axis] / inertia[Axis];
+    const SineCosine half = sineCosine(0.5 * theta);
+    const double c = 1 - 2 * half.sine * half.sine, s = -2 * half.sine * half.cosine; // of -theta
+    const double pa = pi[a], pb = pi[b];
+    pi[a] = c * pa - s * pb;
+    pi[b] = s * pa + c * pb;
+    // q (w, v) times (cos h, sin h e): (w cos h - sin h v_e, cos h v + sin h (w e + v x e))
+    const Vec3 v = q.vec();
+    const double w = q.w();
+    Vec3 turned = half.cosine * v;
+    turned[Axis] += half.sine * w;
+    turned[a] += half.sine * v[b];
+    turned[b] -= half.sine * v[a];
+    q = Quat(half.cosine * w - half.sine * v[Axis], turned.x(), turned.y(), turned.z());
 }
 } // namespace
 
@@ -650,16 +666,11 @@ void Simulation::integrateClumps(bool keepPrevious) {
             const Vec3 inertia = scale * st_.clumpInertia[c];
             Mat3 rotation = q.toRotationMatrix();
             Vec3 pi = rotation.transpose() * angMom;
-            const int order[5] = {0, 1, 2, 1, 0};
-            const double fraction[5] = {0.5, 0.5, 1.0, 0.5, 0.5};
-            for (int k = 0; k < 5; ++k) {
-                const int axis = order[k];
-                const double theta = fraction[k] * dt * pi[axis] / inertia[axis];
-                pi = rotateAboutAxis(pi, axis, -theta);
-                Eigen::Vector3d unit = Eigen::Vector3d::Zero();
-                unit[axis] = 1.0;
-                q = q * Quat(Eigen::AngleAxisd(theta, unit));
-            }
+            driftAboutBodyAxis<0>(pi, q, inertia, 0.5, dt);
+            driftAboutBodyAxis<1>(pi, q, inertia, 0.5, dt);
+            driftAboutBodyAxis<2>(pi, q, inertia, 1.0, dt);
+            driftAboutBodyAxis<1>(pi, q, inertia, 0.5, dt);
+            driftAboutBodyAxis<0>(pi, q, inertia, 0.5, dt);
             q.normalize();
             rotation = q.toRotationMatrix();
             st_.clumpAngularMomentum[c] = angMom;
