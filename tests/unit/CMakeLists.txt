@@ -1,7 +1,7 @@
 bdem_add_gtest(unitBase LABEL unit SOURCES base/ErrorTest.cpp base/ProgressTest.cpp LIBS bdem::base)
 bdem_add_gtest(unitCore LABEL unit
   SOURCES core/MaterialTest.cpp core/MassPropertiesTest.cpp core/NeighbourSearchTest.cpp
-          core/ValidationTest.cpp core/ContactForcesTest.cpp core/PhaseTimingTest.cpp core/RotationTest.cpp
+          core/ValidationTest.cpp core/ContactForcesTest.cpp core/PhaseTimingTest.cpp core/RotationTest.cpp core/DampingTest.cpp
   LIBS bdem::core)
 bdem_add_gtest(unitConfig LABEL unit SOURCES config/DictionaryTest.cpp LIBS bdem::config)
 bdem_add_gtest(unitCaseIo LABEL unit SOURCES caseio/CaseIoTest.cpp caseio/StateTablesTest.cpp LIBS bdem::caseio)

@@ -7,6 +7,7 @@
 #include "bdem/base/Error.h"
 #include "bdem/base/Progress.h"
 #include "bdem/core/ContactForces.h"
+#include "bdem/core/Damping.h"
 #include "bdem/core/Rotation.h"
 #include "bdem/core/Simulation.h"
 
@@ -20,13 +21,6 @@
 namespace bdem::core {
 
 namespace {
-
-/// Local damping of one force component (PFC): -alpha |F| sign(v).
-[[gnu::always_inline]] inline double localDampingForce(double force, double velocity, double alpha) {
-    if (velocity > 0) return -alpha * std::abs(force);
-    if (velocity < 0) return alpha * std::abs(force);
-    return 0.0;
-}
 
 struct EnergyTally {
     double friction = 0, dashpot = 0, bondBreak = 0;
@@ -572,11 +566,11 @@ namespace {
 /// back as one vector, a stalled store-to-load forward that cost a tenth of a rigid bed's step. One
 /// sine and cosine of the half angle serve both turns (the full angle's by the double-angle formulas),
 /// and the product with the turn's quaternion, which has one vector component, is written out.
+/// halfStepOverInertia is dt / (2 I) per body axis, so that no division waits in the chain of drifts.
 template <int Axis>
-inline void driftAboutBodyAxis(Vec3& pi, Quat& q, const Vec3& inertia, double fraction, double dt) {
+inline void driftAboutBodyAxis(Vec3& pi, Quat& q, const Vec3& halfStepOverInertia, double fraction) {
     constexpr int a = (Axis + 1) % 3, b = (Axis + 2) % 3;
-    const double theta = fraction * dt * pi[Axis] / inertia[Axis];
-    const SineCosine half = sineCosine(0.5 * theta);
+    const SineCosine half = sineCosine(fraction * halfStepOverInertia[Axis] * pi[Axis]);
     const double c = 1 - 2 * half.sine * half.sine, s = -2 * half.sine * half.cosine; // of -theta
     const double pa = pi[a], pb = pi[b];
     pi[a] = c * pa - s * pb;
@@ -666,11 +660,12 @@ void Simulation::integrateClumps(bool keepPrevious) {
             const Vec3 inertia = scale * st_.clumpInertia[c];
             Mat3 rotation = q.toRotationMatrix();
             Vec3 pi = rotation.transpose() * angMom;
-            driftAboutBodyAxis<0>(pi, q, inertia, 0.5, dt);
-            driftAboutBodyAxis<1>(pi, q, inertia, 0.5, dt);
-            driftAboutBodyAxis<2>(pi, q, inertia, 1.0, dt);
-            driftAboutBodyAxis<1>(pi, q, inertia, 0.5, dt);
-            driftAboutBodyAxis<0>(pi, q, inertia, 0.5, dt);
+            const Vec3 halfStepOverInertia = (0.5 * dt) * inertia.cwiseInverse();
+            driftAboutBodyAxis<0>(pi, q, halfStepOverInertia, 0.5);
+            driftAboutBodyAxis<1>(pi, q, halfStepOverInertia, 0.5);
+            driftAboutBodyAxis<2>(pi, q, halfStepOverInertia, 1.0);
+            driftAboutBodyAxis<1>(pi, q, halfStepOverInertia, 0.5);
+            driftAboutBodyAxis<0>(pi, q, halfStepOverInertia, 0.5);
             q.normalize();
             rotation = q.toRotationMatrix();
             st_.clumpAngularMomentum[c] = angMom;

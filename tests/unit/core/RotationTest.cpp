@@ -27,6 +27,19 @@ TEST(SineCosine, MatchesLibmWithinAnUlpWhereTheSeriesIsUsed) {
     EXPECT_LE(worstCosine, 1.0);
 }
 
+TEST(SineCosine, MatchesLibmWithinAnUlpOnTheShortSeries) {
+    double worstSine = 0, worstCosine = 0;
+    for (int k = -100000; k <= 100000; ++k) {
+        // up to the switch to the longer series at 1e-3 rad, and just past it
+        const double angle = 1.00001e-3 * k / 100000.0;
+        const auto sc = sineCosine(angle);
+        if (angle != 0) worstSine = std::max(worstSine, ulps(sc.sine, std::sin(angle)));
+        worstCosine = std::max(worstCosine, ulps(sc.cosine, std::cos(angle)));
+    }
+    EXPECT_LE(worstSine, 1.0);
+    EXPECT_LE(worstCosine, 1.0);
+}
+
 TEST(SineCosine, TinyAnglesKeepTheirSign) {
     for (double angle : {1e-300, -1e-300, 1e-12, -1e-12, 3e-9, -3e-9}) {
         const auto sc = sineCosine(angle);
