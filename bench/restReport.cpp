@@ -5,12 +5,13 @@
 // jammed between two walls), and the bodies with the largest net force. doc/engine.md ("Why the small
 // beds reach the ratio") is what it found.
 //
-// Usage: restReport STAGE_FOLDER [STEPS [REPORTS [SAFETY [DAMPING [FRICTION_FACTOR]]]]]   (default 100000
+// Usage: restReport [-threads N] STAGE_FOLDER [STEPS [REPORTS [SAFETY [DAMPING [FRICTION_FACTOR]]]]]   (default 100000
 // steps, 5 reports, the automatic step at the tools' default safety 0.5, the state's local damping and
 // particle friction; the state's other settings as saved). SAFETY, DAMPING and FRICTION_FACTOR (times
 // every sphere material's friction) tell what a creep is: one that scales with the step is numerical,
 // one that the damping slows and more friction stops is a frictional flow the damping only resists.
-// It ends with the step loop's speed on 1 thread and its time per phase: a bench of a tool's own bed.
+// It ends with the step loop's speed (1 thread, or -threads N) and its time per phase: a bench of a
+// tool's own bed.
 #include "bdem/base/Error.h"
 #include "bdem/base/Log.h"
 #include "bdem/base/Progress.h"
@@ -112,8 +113,20 @@ double numberArgument(char** argv, int k, const char* name, double low, double h
 } // namespace
 
 int main(int argc, char** argv) {
+    // -threads N, first: the step loop on N threads (the results are the same for any N)
+    int threads = 1;
+    if (argc > 2 && std::string(argv[1]) == "-threads") {
+        try {
+            threads = static_cast<int>(std::lround(numberArgument(argv, 2, "-threads", 1, 256)));
+        } catch (const std::exception& e) {
+            std::cerr << e.what() << "\n";
+            return 1;
+        }
+        argv += 2;
+        argc -= 2;
+    }
     if (argc < 2) {
-        std::cerr << "usage: restReport STAGE_FOLDER [STEPS [REPORTS [SAFETY [DAMPING [FRICTION_FACTOR]]]]]\n";
+        std::cerr << "usage: restReport [-threads N] STAGE_FOLDER [STEPS [REPORTS [SAFETY [DAMPING [FRICTION_FACTOR]]]]]\n";
         return 2;
     }
     try {
@@ -127,11 +140,10 @@ int main(int argc, char** argv) {
         if (argc > 6)
             for (bdem::core::Material& material : saved.materials) material.friction *= frictionFactor;
         sim.loadState(saved);
-        if (argc > 5) {
-            bdem::core::Settings settings = sim.settings();
-            settings.localDamping = damping;
-            sim.setSettings(settings);
-        }
+        bdem::core::Settings settings = sim.settings();
+        if (argc > 5) settings.localDamping = damping;
+        settings.threads = threads;
+        sim.setSettings(settings);
         sim.setAutomaticTimeStep(safety);
         std::printf("%s: %zu spheres, %zu clumps, step %.3g s, local damping %.2f, friction %.3g\n", argv[1], sim.sphereCount(),
                     sim.clumpCount(), sim.timeStep(), sim.settings().localDamping,
@@ -180,9 +192,10 @@ int main(int argc, char** argv) {
             previousHeight = height;
             previousTime = sim.time();
         }
-        // the step loop alone, 1 thread: a bench of the stage's own bed (doc/engine.md, "Performance")
+        // the step loop alone: a bench of the stage's own bed (doc/engine.md, "Performance")
         const double sphereSteps = static_cast<double>(steps / reports * reports) * static_cast<double>(sim.sphereCount());
-        std::printf("step loop: %.3g s, %.3g sphere-steps/s; time per phase: %s\n", stepSeconds, sphereSteps / stepSeconds,
+        std::printf("step loop (%d thread%s): %.3g s, %.3g sphere-steps/s; time per phase: %s\n", threads, threads > 1 ? "s" : "",
+                    stepSeconds, sphereSteps / stepSeconds,
                     bdem::phaseShares(stepSeconds).c_str());
         return 0;
     } catch (const std::exception& e) {
