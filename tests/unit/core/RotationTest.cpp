@@ -15,29 +15,34 @@ double ulps(double value, double reference) {
 }
 } // namespace
 
-TEST(SineCosine, MatchesLibmWithinAnUlpWhereTheSeriesIsUsed) {
-    double worstSine = 0, worstCosine = 0;
+namespace {
+// the largest distance from libm's sine and cosine, in ulps, over 200 001 angles evenly in [-limit, limit]
+struct WorstUlps {
+    double sine = 0, cosine = 0;
+};
+WorstUlps worstUlpsUpTo(double limit) {
+    WorstUlps worst;
     for (int k = -100000; k <= 100000; ++k) {
-        const double angle = 0.0999999 * k / 100000.0;
+        const double angle = limit * k / 100000.0;
         const auto sc = sineCosine(angle);
-        if (angle != 0) worstSine = std::max(worstSine, ulps(sc.sine, std::sin(angle)));
-        worstCosine = std::max(worstCosine, ulps(sc.cosine, std::cos(angle)));
+        if (angle != 0) worst.sine = std::max(worst.sine, ulps(sc.sine, std::sin(angle)));
+        worst.cosine = std::max(worst.cosine, ulps(sc.cosine, std::cos(angle)));
     }
-    EXPECT_LE(worstSine, 1.0);
-    EXPECT_LE(worstCosine, 1.0);
+    return worst;
+}
+} // namespace
+
+TEST(SineCosine, MatchesLibmWithinAnUlpWhereTheSeriesIsUsed) {
+    const WorstUlps worst = worstUlpsUpTo(0.0999999);
+    EXPECT_LE(worst.sine, 1.0);
+    EXPECT_LE(worst.cosine, 1.0);
 }
 
 TEST(SineCosine, MatchesLibmWithinAnUlpOnTheShortSeries) {
-    double worstSine = 0, worstCosine = 0;
-    for (int k = -100000; k <= 100000; ++k) {
-        // up to the switch to the longer series at 1e-3 rad, and just past it
-        const double angle = 1.00001e-3 * k / 100000.0;
-        const auto sc = sineCosine(angle);
-        if (angle != 0) worstSine = std::max(worstSine, ulps(sc.sine, std::sin(angle)));
-        worstCosine = std::max(worstCosine, ulps(sc.cosine, std::cos(angle)));
-    }
-    EXPECT_LE(worstSine, 1.0);
-    EXPECT_LE(worstCosine, 1.0);
+    // up to the switch to the longer series at 1e-3 rad, and just past it
+    const WorstUlps worst = worstUlpsUpTo(1.00001e-3);
+    EXPECT_LE(worst.sine, 1.0);
+    EXPECT_LE(worst.cosine, 1.0);
 }
 
 TEST(SineCosine, TinyAnglesKeepTheirSign) {
