@@ -1,5 +1,10 @@
 #include "CaseDictionaries.h"
 
+#include "bdem/ballast/Sleeper.h"
+#include "bdem/base/Error.h"
+
+#include <sstream>
+
 namespace bdem::apps {
 
 using namespace config;
@@ -149,6 +154,77 @@ ballast::RelaxSettings readRelaxation(const Dictionary& d, int threads, double p
     r.threads = threads;
     r.progressInterval = progressInterval;
     return r;
+}
+
+const config::Schema& sleeperSchema() {
+    static const config::Schema schema = [] {
+        const ballast::SleeperProfile defaults{}; // type III, as the library declares it
+        Schema s("constant/sleeper", "the sleeper: type III profile (defaults) or a closed mesh; density in constant/materials");
+        s.choice("sleeper.shape", "profile", {"profile", "mesh"},
+                 "profile: the keys below; mesh: the closed triangle mesh in sleeper.mesh")
+            .text("sleeper.mesh", "", "OFF or STL file relative to the case, base at its lowest z, centred on x = y = 0 [-]")
+            .text("sleeper.fasteners", "",
+                  "mesh only: fastener points 'x y z; x y z; ...' in the mesh frame; empty: those of the profile keys [m]")
+            .real("profile.length", defaults.length, positive(), "sleeper length [m]")
+            .real("profile.railSeatHeight", defaults.railSeatHeight, positive(), "height at the rail seats [m]")
+            .real("profile.centreHeight", defaults.centreHeight, positive(), "height at the centre [m]")
+            .real("profile.baseWidth", defaults.baseWidth, positive(), "width at the base [m]")
+            .real("profile.topWidth", defaults.topWidth, positive(), "width at the top [m]")
+            .real("profile.railSeat", defaults.railSeat, positive(), "distance of each rail seat centre from the sleeper centre [m]")
+            .real("profile.centreLength", defaults.centreLength, positive(), "length of the centre part at the centre height [m]")
+            .real("profile.fastenerOffset", defaults.fastenerOffset, positive(),
+                  "distance of the two fasteners of a rail seat from its centre, along the sleeper; the height "
+                  "tapers from the inner fastener to the centre part [m]");
+        return s;
+    }();
+    return schema;
+}
+
+namespace {
+
+ballast::SleeperProfile readProfile(const config::Dictionary& d) {
+    ballast::SleeperProfile p;
+    p.length = d.real("profile.length");
+    p.railSeatHeight = d.real("profile.railSeatHeight");
+    p.centreHeight = d.real("profile.centreHeight");
+    p.baseWidth = d.real("profile.baseWidth");
+    p.topWidth = d.real("profile.topWidth");
+    p.railSeat = d.real("profile.railSeat");
+    p.centreLength = d.real("profile.centreLength");
+    p.fastenerOffset = d.real("profile.fastenerOffset");
+    return p;
+}
+
+std::vector<core::Vec3> parsePoints(const std::string& text, const std::string& where) {
+    std::vector<core::Vec3> points;
+    std::stringstream all(text);
+    std::string item;
+    while (std::getline(all, item, ';')) {
+        std::istringstream in(item);
+        core::Vec3 p;
+        if (!(in >> p.x() >> p.y() >> p.z()))
+            throw InputError(where + ": '" + item + "' is not a point 'x y z'");
+        points.push_back(p);
+    }
+    return points;
+}
+
+} // namespace
+
+std::pair<geometry::Solid, std::vector<core::Vec3>> readSleeper(const config::Dictionary& d,
+                                                                const std::filesystem::path& caseRoot) {
+    const ballast::SleeperProfile profile = readProfile(d);
+    if (d.choice<bool>("sleeper.shape", {{"profile", true}, {"mesh", false}}))
+        return {ballast::sleeperSolid(profile, "constant/sleeper"), ballast::fastenerPoints(profile)};
+    const std::string file = d.text("sleeper.mesh");
+    if (file.empty()) throw InputError("constant/sleeper: sleeper.shape is 'mesh' but sleeper.mesh names no file");
+    const geometry::Solid mesh = geometry::readSolid(caseRoot / file);
+    const std::string fasteners = d.text("sleeper.fasteners");
+    auto points = fasteners.empty() ? ballast::fastenerPoints(profile)
+                                    : parsePoints(fasteners, "constant/sleeper: sleeper.fasteners");
+    const core::Vec3 shift(0, 0, -mesh.lower().z());
+    for (auto& p : points) p += shift;
+    return {mesh.transformed(core::Mat3::Identity(), shift), points};
 }
 
 } // namespace bdem::apps

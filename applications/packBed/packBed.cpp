@@ -140,6 +140,10 @@ void writeReport(const std::filesystem::path& out, const ballast::PackingResult&
 void pack(tool::Context& ctx) {
     const ballast::MaterialSet materials = apps::readMaterials(ctx.dictionary("constant/materials"));
     const geometry::BedSection section(apps::readBedSection(ctx.dictionary("constant/bedSection")), "constant/bedSection");
+    // placeSleeper would refuse a bay too short for the sleeper, but only after hours of packing
+    if (ctx.hasDictionary("constant/sleeper"))
+        ballast::requireSleeperFits(
+            apps::readSleeper(ctx.dictionary("constant/sleeper"), ctx.caseDirectory().root()).first, section);
     auto settings = readSettings(ctx.dictionary("system/packBedDict"), ctx.threads(), ctx.progressInterval());
     settings.gravity = ctx.control().real("run.gravity");
     settings.stepLimit = ctx.stepLimit();
@@ -186,6 +190,7 @@ int main(int argc, char** argv) {
                               "generateGradation",
                               "packBed",
                               {&packBedDict(), &apps::materialsSchema(), &apps::bedSectionSchema()},
-                              true};
+                              true,
+                              {&apps::sleeperSchema()}};
     return tool::run(argc, argv, spec, pack);
 }

@@ -29,7 +29,8 @@ toolOptions=("${preset[@]}") model="the quarter model"
 within() { awk -v lo="$1" -v hi="$2" -v x="$3" 'BEGIN { exit !(x >= lo && x <= hi) }'; }
 
 runOnCase generateGradation -set curve.file=specialGradeMidline
-expect 1 "section.modelLength.*mirror" -- "$bin/packBed" -case "$c" "${preset[@]}" -set section.modelLength=0.02
+expect 1 "section.modelLength.*mirror" -- "$bin/packBed" -case "$c" "${preset[@]}" -set section.modelLength=0.02 \
+  -set profile.baseWidth=0.015 -set profile.topWidth=0.01 # a sleeper that fits, so the mirror check speaks
 # loose targets and no plate: this checks the quarter model, not the packing
 runOnCase packBed -set compaction.control=none -set rain.ratio=0.3 -set relax.ratio=0.3
 # bits: x lower (1), y lower (2), y upper (16)

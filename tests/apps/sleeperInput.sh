@@ -52,5 +52,21 @@ done
 expect 1 "0.32 m wide, more than the model length 0.3 m.*section.modelLength" -- \
   "$bin/placeSleeper" -case "$work/stub" -set run.preset=engineering -set section.modelLength=0.3
 [ ! -e "$work/stub/stages/placeSleeper" ] || fail "a refused placeSleeper wrote its stage"
+# packBed makes the same check, before the packing that would otherwise come first
+pack="$work/packStub"
+mkdir -p "$pack/system" "$pack/constant" "$pack/stages/generateGradation"
+touch "$pack/system/packBedDict" "$pack/constant/"{sleeper,materials,bedSection} "$pack/stages/generateGradation/stageInfo"
+expect 1 "generateGradation/stageInfo' has no stageInfoChecksum" -- "$bin/packBed" -case "$pack" -set run.preset=engineering
+expect 1 "0.32 m wide, more than the model length 0.3 m.*section.modelLength" -- \
+  "$bin/packBed" -case "$pack" -set run.preset=engineering -set section.modelLength=0.3
+expect 1 "reaches beyond the bed top" -- "$bin/packBed" -case "$pack" -set run.preset=engineering -set section.topWidth=1.8 -set section.shoulderStart=0.6
+[ "$(ls -A "$pack/stages")" = generateGradation ] || fail "a refused packBed wrote into the stages"
+# a bed with no sleeper (no constant/sleeper) needs none, and a sleeper key for it is refused
+rm "$pack/constant/sleeper"
+expect 1 "generateGradation/stageInfo' has no stageInfoChecksum" -- \
+  "$bin/packBed" -case "$pack" -set run.preset=engineering -set section.modelLength=0.3
+expect 1 "profile.length' is a key of constant/sleeper, which packBed reads only where the case has it" -- \
+  "$bin/packBed" -case "$pack" -set profile.length=2
+expect 1 "unknown key 'profile.lenght'.*nearest in its dictionaries" -- "$bin/packBed" -case "$pack" -set profile.lenght=2
 [ "$failures" = 0 ] && echo "sleeper input: all checks passed"
 exit "$failures"

@@ -240,6 +240,11 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
     Stopwatch clock;
     std::vector<const config::Schema*> schemas = {&controlDictSchema()};
     schemas.insert(schemas.end(), spec.dictionaries.begin(), spec.dictionaries.end());
+    schemas.insert(schemas.end(), spec.optionalDictionaries.begin(), spec.optionalDictionaries.end());
+    const auto isOptional = [&spec](const config::Schema* s) {
+        return std::find(spec.optionalDictionaries.begin(), spec.optionalDictionaries.end(), s) !=
+               spec.optionalDictionaries.end();
+    };
     try {
         po::options_description options("Options");
         options.add_options()("case", po::value<std::string>()->default_value("."), "case directory")(
@@ -325,13 +330,21 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
         if (!context.lock_->note().empty()) log.line(context.lock_->note());
         for (const std::string& line : caseio::recoverInterruptedCommits(*context.case_)) log.line(line);
 
-        // every -set must name a key of one of the tool's dictionaries
+        // every -set must name a key of one of the dictionaries the tool reads in this case
+        const auto isRead = [&](const config::Schema* s) {
+            return !isOptional(s) || std::filesystem::exists(context.case_->root() / s->file());
+        };
         for (const std::string& text : overrides) {
             const auto [name, value] = config::splitOverride(text, "-set");
             bool known = false;
+            const config::Schema* absentOwner = nullptr;
             std::string nearest;
             std::size_t nearestDistance = SIZE_MAX;
             for (const config::Schema* s : schemas) {
+                if (!isRead(s)) {
+                    if (s->find(name)) absentOwner = s;
+                    continue;
+                }
                 known = known || s->find(name);
                 const std::string candidate = s->nearest(name);
                 if (!candidate.empty() && config::editDistance(name, candidate) < nearestDistance) {
@@ -339,6 +352,9 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
                     nearestDistance = config::editDistance(name, candidate);
                 }
             }
+            if (!known && absentOwner)
+                throw InputError("-set: '" + name + "' is a key of " + absentOwner->file() + ", which " + spec.name +
+                                 " reads only where the case has it, and this case has none");
             if (!known) {
                 throw InputError("-set: unknown key '" + name + "' for " + spec.name +
                                  (nearest.empty() ? "" : "; nearest in its dictionaries: '" + nearest + "'") +
@@ -348,6 +364,7 @@ int run(int argc, char** argv, const ToolSpec& spec, const std::function<void(Co
         log.line("Effective settings:");
         std::optional<config::Preset> preset;
         for (const config::Schema* s : schemas) {
+            if (!isRead(s)) continue;
             const bool isControl = s == &controlDictSchema();
             auto d = config::Dictionary::read(*s, context.case_->root(), overrides, isControl,
                                               preset ? &*preset : nullptr);

@@ -25,6 +25,9 @@ struct ToolSpec {
     std::string outputStage; ///< usually the tool's name
     std::vector<const config::Schema*> dictionaries; ///< besides system/controlDict
     bool resumable = false;
+    /// Read only where the case has the file, so that a case without it (a bed with no sleeper) needs
+    /// none; a -set of one of their keys in such a case is an error.
+    std::vector<const config::Schema*> optionalDictionaries = {};
 };
 
 /// The schema of system/controlDict, shared by all tools.
@@ -36,6 +39,8 @@ public:
     const caseio::CaseDirectory& caseDirectory() const { return *case_; }
     /// A dictionary by its file name (e.g. "system/packBedDict").
     const config::Dictionary& dictionary(const std::string& file) const;
+    /// Whether the tool read `file`: always for its dictionaries, for an optional one where the case has it.
+    bool hasDictionary(const std::string& file) const { return dictionaries_.count(file) > 0; }
     const config::Dictionary& control() const { return dictionary("system/controlDict"); }
     /// The stage to read: -from, else the tool's natural predecessor.
     const std::string& inputStage() const { return input_; }
