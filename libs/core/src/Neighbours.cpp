@@ -45,12 +45,33 @@ void Simulation::buildNeighbours() {
     const Settings& settings = st_.settings;
     const int axis = settings.periodicAxis;
     const double period = settings.periodicLength;
+    // Bounds per thread block, combined after: a minimum or maximum is exact whatever the order, so the
+    // grid does not depend on the thread count. (Serial, this and the binning below held a fifth of a
+    // pour's rebuild at 2 threads.)
+    std::vector<double> blockRMax(static_cast<std::size_t>(threads), 0.0);
+    std::vector<Vec3> blockLo(static_cast<std::size_t>(threads), Vec3::Constant(INFINITY)),
+        blockHi(static_cast<std::size_t>(threads), Vec3::Constant(-INFINITY));
+#pragma omp parallel num_threads(threads)
+    {
+        const int t = omp_get_thread_num();
+        const auto [begin, end] = blockOf(n, t, omp_get_num_threads());
+        double r = 0;
+        Vec3 low = Vec3::Constant(INFINITY), high = Vec3::Constant(-INFINITY);
+        for (std::size_t s = begin; s < end; ++s) {
+            r = std::max(r, st_.radius[s]);
+            low = low.cwiseMin(st_.position[s]);
+            high = high.cwiseMax(st_.position[s]);
+        }
+        blockRMax[t] = r;
+        blockLo[t] = low;
+        blockHi[t] = high;
+    }
     double rMax = 0;
     Vec3 lo = Vec3::Constant(INFINITY), hi = Vec3::Constant(-INFINITY);
-    for (std::size_t s = 0; s < n; ++s) {
-        rMax = std::max(rMax, st_.radius[s]);
-        lo = lo.cwiseMin(st_.position[s]);
-        hi = hi.cwiseMax(st_.position[s]);
+    for (int t = 0; t < threads; ++t) {
+        rMax = std::max(rMax, blockRMax[t]);
+        lo = lo.cwiseMin(blockLo[t]);
+        hi = hi.cwiseMax(blockHi[t]);
     }
     if (axis >= 0) {
         const double reach = 2.0 * rMax + st_.skin;
@@ -87,11 +108,12 @@ void Simulation::buildNeighbours() {
         for (int k = 0; k < 3; ++k) c[k] = std::clamp(static_cast<int>((w[k] - lo[k]) / cellSize[k]), 0, dims[k] - 1);
         return c;
     };
+#pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t s = 0; s < n; ++s) {
         const Eigen::Vector3i c = cellCoord(st_.position[s]);
         cellOf[s] = static_cast<std::int32_t>((static_cast<std::size_t>(c.z()) * dims.y() + c.y()) * dims.x() + c.x());
-        ++cellStart[cellOf[s] + 1];
     }
+    for (std::size_t s = 0; s < n; ++s) ++cellStart[cellOf[s] + 1];
     std::partial_sum(cellStart.begin(), cellStart.end(), cellStart.begin());
     {
         std::vector<std::int32_t> fill(cellStart.begin(), cellStart.end() - 1);
@@ -205,15 +227,19 @@ void Simulation::buildNeighbours() {
     st_.pairStart = std::move(newStart);
     st_.pairJ = std::move(newJ);
     st_.pairRootEffectiveMass.resize(pairs);
+    // Forces of persisting contacts are recomputed before they are read, so zero is a safe start; the
+    // touching flag carried with the history says which pairs will be written. (Eigen's resize leaves
+    // the new entries unset, so each is written once, by the thread of its row.)
+    st_.pairForce.resize(pairs);
+    st_.pairTorqueJ.resize(pairs);
+#pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t i = 0; i < n; ++i)
         for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
             const double a = st_.mass[i], b = st_.mass[st_.pairJ[p]];
             st_.pairRootEffectiveMass[p] = std::sqrt(a * b / (a + b));
+            st_.pairForce[p].setZero();
+            st_.pairTorqueJ[p].setZero();
         }
-    // Forces of persisting contacts are recomputed before they are read, so zero is a safe start; the
-    // touching flag carried with the history says which pairs will be written.
-    st_.pairForce.assign(pairs, Vec3::Zero());
-    st_.pairTorqueJ.assign(pairs, Vec3::Zero());
 
     // ---- reverse index: for each j, the pairs (i, j) in increasing i ------------------------------------
     revStart_.assign(n + 1, 0);
@@ -354,7 +380,6 @@ std::pair<std::size_t, std::size_t> Simulation::rowsOf(const std::vector<std::si
 void Simulation::buildWallCandidates() {
     const std::size_t n = st_.radius.size();
     std::vector<std::int32_t> newStart(n + 1, 0);
-    std::vector<WallCandidate> found;
     // Axis-aligned bounds of each mesh wall, to skip whole meshes that are far away.
     std::vector<std::pair<Vec3, Vec3>> meshBounds(st_.walls.size());
     for (std::size_t w = 0; w < st_.walls.size(); ++w) {
@@ -367,52 +392,69 @@ void Simulation::buildWallCandidates() {
             }
         meshBounds[w] = {lo, hi};
     }
-    for (std::size_t s = 0; s < n; ++s) {
-        const double reach = st_.radius[s] + st_.skin;
-        const std::size_t rowBegin = found.size();
-        const Vec3 x = wallSidePosition(s, st_.position[s]);
-        for (std::size_t w = 0; w < st_.walls.size(); ++w) {
-            const Wall& wall = st_.walls[w];
-            if (wall.kind == WallKind::Plane) {
-                if ((x - wall.point).dot(wall.normal) < reach)
-                    found.push_back(WallCandidate{static_cast<std::int32_t>(w), -1, Vec3::Zero()});
-                continue;
+    // Each thread finds the rows of its block of spheres, then the blocks are joined in order: the list
+    // is the same for any thread count.
+    const int threads = st_.settings.threads;
+    std::vector<std::vector<WallCandidate>> blockFound(static_cast<std::size_t>(threads));
+    const bool haveOld = st_.wallStart.size() == n + 1;
+#pragma omp parallel num_threads(threads)
+    {
+        const int t = omp_get_thread_num();
+        const auto [begin, end] = blockOf(n, t, omp_get_num_threads());
+        std::vector<WallCandidate>& found = blockFound[static_cast<std::size_t>(t)];
+        found.clear();
+        for (std::size_t s = begin; s < end; ++s) {
+            const double reach = st_.radius[s] + st_.skin;
+            const std::size_t rowBegin = found.size();
+            const Vec3 x = wallSidePosition(s, st_.position[s]);
+            for (std::size_t w = 0; w < st_.walls.size(); ++w) {
+                const Wall& wall = st_.walls[w];
+                if (wall.kind == WallKind::Plane) {
+                    if ((x - wall.point).dot(wall.normal) < reach)
+                        found.push_back(WallCandidate{static_cast<std::int32_t>(w), -1, Vec3::Zero()});
+                    continue;
+                }
+                const auto& [lo, hi] = meshBounds[w];
+                if ((x.array() < lo.array() - reach).any() || (x.array() > hi.array() + reach).any())
+                    continue;
+                for (std::size_t f = 0; f < wall.facets.size(); ++f) {
+                    const Vec3 q = detail::closestPointOnTriangle(x, wall.facets[f]);
+                    if ((q - x).squaredNorm() < reach * reach)
+                        found.push_back(
+                            WallCandidate{static_cast<std::int32_t>(w), static_cast<std::int32_t>(f), Vec3::Zero()});
+                }
             }
-            const auto& [lo, hi] = meshBounds[w];
-            if ((x.array() < lo.array() - reach).any() || (x.array() > hi.array() + reach).any())
-                continue;
-            for (std::size_t f = 0; f < wall.facets.size(); ++f) {
-                const Vec3 q = detail::closestPointOnTriangle(x, wall.facets[f]);
-                if ((q - x).squaredNorm() < reach * reach)
-                    found.push_back(WallCandidate{static_cast<std::int32_t>(w), static_cast<std::int32_t>(f), Vec3::Zero()});
+            // carry the history of contacts that persist (rows are sorted by wall, then facet)
+            if (haveOld) {
+                int p = st_.wallStart[s];
+                for (std::size_t k = rowBegin; k < found.size(); ++k) {
+                    while (p < st_.wallStart[s + 1] &&
+                           std::make_pair(st_.wallContactWall[p], st_.wallContactFacet[p]) <
+                               std::make_pair(found[k].wall, found[k].facet))
+                        ++p;
+                    if (p < st_.wallStart[s + 1] && st_.wallContactWall[p] == found[k].wall &&
+                        st_.wallContactFacet[p] == found[k].facet)
+                        found[k].shear = st_.wallContactShear[p];
+                }
             }
+            newStart[s + 1] = static_cast<std::int32_t>(found.size() - rowBegin); // the row's length for now
         }
-        // carry the history of contacts that persist (rows are sorted by wall, then facet)
-        if (st_.wallStart.size() == n + 1) {
-            int p = st_.wallStart[s];
-            for (std::size_t k = rowBegin; k < found.size(); ++k) {
-                while (p < st_.wallStart[s + 1] &&
-                       std::make_pair(st_.wallContactWall[p], st_.wallContactFacet[p]) <
-                           std::make_pair(found[k].wall, found[k].facet))
-                    ++p;
-                if (p < st_.wallStart[s + 1] && st_.wallContactWall[p] == found[k].wall &&
-                    st_.wallContactFacet[p] == found[k].facet)
-                    found[k].shear = st_.wallContactShear[p];
-            }
-        }
-        newStart[s + 1] = static_cast<std::int32_t>(found.size());
     }
+    for (std::size_t s = 0; s < n; ++s) newStart[s + 1] += newStart[s];
     st_.wallStart = std::move(newStart);
-    const std::size_t contacts = found.size();
+    const std::size_t contacts = static_cast<std::size_t>(st_.wallStart[n]);
     st_.wallContactWall.resize(contacts);
     st_.wallContactFacet.resize(contacts);
     st_.wallContactShear.resize(contacts);
     st_.wallContactForce.assign(contacts, Vec3::Zero());
-    for (std::size_t k = 0; k < contacts; ++k) {
-        st_.wallContactWall[k] = found[k].wall;
-        st_.wallContactFacet[k] = found[k].facet;
-        st_.wallContactShear[k] = found[k].shear;
-    }
+    std::size_t k = 0;
+    for (const auto& found : blockFound)
+        for (const WallCandidate& c : found) {
+            st_.wallContactWall[k] = c.wall;
+            st_.wallContactFacet[k] = c.facet;
+            st_.wallContactShear[k] = c.shear;
+            ++k;
+        }
 }
 
 int Simulation::meshRowShadow(std::size_t s, int k, const Vec3& x) const {
