@@ -94,7 +94,7 @@ void reportContacts(const bdem::core::State& state) {
 }
 
 /// Argument k as a number in [low, high], or an error that names it and its range (not std::stod's bare
-/// "stod").
+/// "stod"). The error gives the argument's name, not its position, which -threads would shift.
 double numberArgument(char** argv, int k, const char* name, double low, double high) {
     const std::string text = argv[k];
     std::size_t used = 0;
@@ -105,7 +105,7 @@ double numberArgument(char** argv, int k, const char* name, double low, double h
         used = 0;
     }
     if (used == 0 || used != text.size() || !(value >= low && value <= high))
-        throw bdem::InputError("restReport: argument " + std::to_string(k) + " (" + name + ") is '" + text + "'; allowed: a number in [" +
+        throw bdem::InputError(std::string("restReport: ") + name + " is '" + text + "'; allowed: a number in [" +
                                bdem::formatNumber(low) + ", " + bdem::formatNumber(high) + "]");
     return value;
 }
@@ -132,6 +132,10 @@ int main(int argc, char** argv) {
     try {
         const long steps = argc > 2 ? std::lround(numberArgument(argv, 2, "STEPS", 1, 1e12)) : 100000;
         const long reports = argc > 3 ? std::lround(numberArgument(argv, 3, "REPORTS", 1, 1e6)) : 5;
+        // each report interval takes steps / reports whole steps: at least one, or no time is measured
+        if (reports > steps)
+            throw bdem::InputError("restReport: REPORTS is " + std::to_string(reports) + "; allowed: at most STEPS (" +
+                                   std::to_string(steps) + ")");
         const double safety = argc > 4 ? numberArgument(argv, 4, "SAFETY", 1e-3, 1) : 0.5; // the tools' run.timeStepSafety
         const double damping = argc > 5 ? numberArgument(argv, 5, "DAMPING", 0, 0.999) : NAN;
         const double frictionFactor = argc > 6 ? numberArgument(argv, 6, "FRICTION_FACTOR", 0, 1e3) : 1;
