@@ -152,6 +152,7 @@ int main(int argc, char** argv) {
             for (std::size_t k = spheres.size(); k > 1; --k) std::swap(spheres[k - 1], spheres[rng() % k]);
         }
         for (const auto& v : spheres) sim.addSphere(Vec3(v[0], v[1], v[2]), v[3], material, Vec3(v[4], v[5], v[6]));
+        std::vector<std::array<double, 7>>().swap(spheres); // the input's copy would count in the peak memory
         bdem::core::WallMaterial wall;
         wall.normalStiffness = wall.shearStiffness = 1e8;
         wall.friction = 0.5;
@@ -206,7 +207,7 @@ int main(int argc, char** argv) {
         std::printf("loop %.3f s, neighbour rebuilds %lld, contacts %zu sphere + %zu wall of %zu candidate pairs, floor "
                     "force %.6g N\n",
                     seconds, static_cast<long long>(sim.neighbourBuilds() - buildsBefore), stats.sphereContacts,
-                    stats.wallContacts, sim.candidatePairs().size(), sim.walls()[4].force.z());
+                    stats.wallContacts, sim.candidatePairCount(), sim.walls()[4].force.z());
         if (opt.energy) {
             const auto e = sim.energy();
             std::printf("energy: kinetic %.4g J, strain %.4g J, dashpot loss %.4g J, friction loss %.4g J, "

@@ -404,6 +404,7 @@ void Simulation::ensureReady() {
                                  " cuts the repeating scene; drop it or the periodic axis");
     }
     if (st_.settings.mirrored()) checkMirrorScene();
+    shrinkToFit(st_); // the scene is complete until it next changes: its columns need no room to grow
     if (st_.skin <= 0 || st_.settings.neighbourSkin > 0) {
         double meanRadius = 0;
         for (double r : st_.radius) meanRadius += r;

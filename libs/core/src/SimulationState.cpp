@@ -289,6 +289,24 @@ void appendRow(State& s, Table table) {
     forEachColumn(s, Append{table, rows});
 }
 
+namespace {
+struct ShrinkToFit {
+    template <class T>
+    void operator()(Column<T> column) const {
+        column.values.shrink_to_fit();
+    }
+    // a record table is visited once per field: shrinking it again is a no-op
+    template <class Row, class T>
+    void operator()(const Field<Row, T>& field) const {
+        field.rows.shrink_to_fit();
+    }
+    template <class T>
+    void operator()(const Value<T>&) const {}
+};
+} // namespace
+
+void shrinkToFit(State& s) { forEachColumn(s, ShrinkToFit{}); }
+
 void clearLedger(State& s) {
     forEachColumn(s, Clear{});
     s.energyStarted = false;

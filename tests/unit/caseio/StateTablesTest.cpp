@@ -144,6 +144,26 @@ TEST(StateTables, EveryDeclaredColumnRoundTripsThroughTheEngine) {
     expectSameColumns(a, sim.saveState());
 }
 
+TEST(StateTables, ShrinkingToFitLeavesNoSpareCapacityAndChangesNoValue) {
+    core::State a = everyFeatureState(200);
+    // grow every table row by row, as a scene is built, so that each column has room to spare
+    for (int k = 0; k < 100; ++k) core::appendRow(a, core::Table::Spheres);
+    std::size_t spare = 0;
+    const auto spareCapacity = [](const auto& column) -> std::size_t {
+        if constexpr (requires { column.values.capacity(); }) return column.values.capacity() - column.values.size();
+        else if constexpr (requires { column.rows.capacity(); }) return column.rows.capacity() - column.rows.size();
+        else return 0;
+    };
+    core::forEachColumn(a, [&](const auto& column) { spare += spareCapacity(column); });
+    ASSERT_GT(spare, 0u) << "the test's state has no spare capacity to give back";
+    const core::State before = a;
+    core::shrinkToFit(a);
+    core::forEachColumn(a, [&](const auto& column) {
+        EXPECT_EQ(spareCapacity(column), 0u) << core::tableName(column.info.table) << "/" << column.info.name;
+    });
+    expectSameColumns(before, a);
+}
+
 TEST(StateTables, KeepingEverySphereChangesNothingAndDroppingShortensEverySphereColumn) {
     const core::State a = everyFeatureState();
     core::State same = a;

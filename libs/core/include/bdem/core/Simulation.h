@@ -246,6 +246,8 @@ public:
     std::int64_t neighbourBuilds() const { return st_.neighbourBuilds; }
     /// All candidate pairs (i < j) currently in the neighbour list.
     std::vector<std::pair<int, int>> candidatePairs() const;
+    /// How many there are, without the list (a benchmark's report must not set its peak memory).
+    std::size_t candidatePairCount() const { return st_.pairJ.size(); }
     /// The skin in use [m].
     double skin() const { return st_.skin; }
 

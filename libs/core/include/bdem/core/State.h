@@ -445,5 +445,9 @@ void keepClumpRows(State& state, const std::vector<bool>& keep);
 void appendRow(State& state, Table table);
 /// Forget what the energy ledger carried (its optional columns); it starts afresh at the next step.
 void clearLedger(State& state);
+/// Give every column and record table back the capacity it does not use. A state built row by row
+/// grows each column by doubling, so up to half of each could be slack: at 20 000 spheres that was
+/// about 150 B a sphere of the benchmark's peak memory.
+void shrinkToFit(State& state);
 
 } // namespace bdem::core
