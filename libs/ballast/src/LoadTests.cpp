@@ -114,6 +114,25 @@ const std::vector<NamedColumn>& cyclicMonitorColumns() {
 
 namespace {
 
+/// A held translation keeps the velocity the clump has (that is how a prescribed motion is set), so a
+/// restraint that means "does not move this way" must also take that velocity away. Before it did, the
+/// rails kept what the placement's relaxation had left: on the quick bed of seed 1 the sleeper came in
+/// at 1.2 cm/s along itself and 1.8 cm/s along the track, was driven through the cribs at that speed
+/// for the whole run, rose 5 mm in the no-load baseline and fed the bed a tenth of the load's work.
+void holdStill(core::Simulation& sim, int clump, unsigned dofs, const std::string& label) {
+    core::Vec3 v = sim.clumpVelocity(clump);
+    const core::Vec3 w = sim.clumpAngularVelocity(clump);
+    char text[240];
+    std::snprintf(text, sizeof text,
+                  "%s: the sleeper starts at %.3g m/s and %.3g rad/s (what its relaxation left); the "
+                  "directions the restraint holds are stopped",
+                  label.c_str(), v.norm(), w.norm());
+    Log::instance().line(text);
+    for (int k = 0; k < 3; ++k)
+        if (dofs & (1u << k)) v[k] = 0;
+    sim.setClumpVelocity(clump, v, w);
+}
+
 enum SampleColumn { kTime = 0, kCycle, kLoad, kTotalLoad, kDisplacement, kMeanForce = 9, kTension = 12, kShear = 13 };
 
 std::vector<double> flattenRows(const std::vector<std::vector<double>>& rows) {
@@ -343,7 +362,9 @@ private:
         e.threads = settings_.threads;
         e.trackEnergy = true;
         sim_.setSettings(e);
-        sim_.setClumpDofs(sleeper_.clump, settings_.sleeperDofs);
+        holdStill(sim_, sleeper_.clump, settings_.sleeperDofs,
+                  settings_.progressLabel.substr(0, settings_.progressLabel.find(',')));
+        sim_.setClumpDofs(sleeper_.clump, settings_.sleeperDofs); // stops the held rotations
         sim_.setAutomaticTimeStep(settings_.timeStepSafety);
         // fastener arms in the body frame of the clump as built, and the share of each fastener's load that
         // the model's part of the sleeper carries: a fastener on a mirror plane that cuts the sleeper (a

@@ -151,6 +151,21 @@ TEST(CyclicRun, UnderAHeldLoadTheFloorCarriesWeightPlusLoad) {
     EXPECT_EQ(output.snapshots, 2); // cycle 0 and the last
 }
 
+TEST(CyclicRun, TheRailsHoldASleeperThatArrivesMovingStillAlongAndAcrossTheTrack) {
+    // A relaxation can end with the sleeper still rocking. A held translation keeps the velocity it has,
+    // so the rails' hold used to carry this one through the whole run: 0.1 s at 2 cm/s is 2 mm along x.
+    SlabOnFloor slab = slabOnFloor();
+    slab.state.clumpVelocity[0] = Vec3(0.02, -0.015, 0.0);
+    CyclicRecord record;
+    KeepNothing output;
+    CyclicSettings s = staticLoad(1.0);
+    const core::State end = runCyclic(slab.state, slab.record, s, record, output);
+    EXPECT_NEAR(end.clumpPosition[0].x(), slab.state.clumpPosition[0].x(), 1e-9);
+    EXPECT_NEAR(end.clumpPosition[0].y(), slab.state.clumpPosition[0].y(), 1e-9);
+    EXPECT_EQ(end.clumpVelocity[0].x(), 0.0);
+    EXPECT_EQ(end.clumpVelocity[0].y(), 0.0);
+}
+
 TEST(CyclicRun, AnOffCentreLoadTiltsTheSleeperTowardsIt) {
     SlabOnFloor slab = slabOnFloor();
     CyclicRecord symmetric, oneSided;
