@@ -119,15 +119,19 @@ namespace {
 /// rails kept what the placement's relaxation had left: on the quick bed of seed 1 the sleeper came in
 /// at 1.2 cm/s along itself and 1.8 cm/s along the track, was driven through the cribs at that speed
 /// for the whole run, rose 5 mm in the no-load baseline and fed the bed a tenth of the load's work.
+/// `label` non-empty: say in the log how fast the sleeper came in (at the start of a run, not at each
+/// checkpoint, where the held directions are still).
 void holdStill(core::Simulation& sim, int clump, unsigned dofs, const std::string& label) {
     core::Vec3 v = sim.clumpVelocity(clump);
     const core::Vec3 w = sim.clumpAngularVelocity(clump);
-    char text[240];
-    std::snprintf(text, sizeof text,
-                  "%s: the sleeper starts at %.3g m/s and %.3g rad/s (what its relaxation left); the "
-                  "directions the restraint holds are stopped",
-                  label.c_str(), v.norm(), w.norm());
-    Log::instance().line(text);
+    if (!label.empty()) {
+        char text[240];
+        std::snprintf(text, sizeof text,
+                      "%s: the sleeper starts at %.3g m/s and %.3g rad/s (what its relaxation left); the "
+                      "directions the restraint holds are stopped",
+                      label.c_str(), v.norm(), w.norm());
+        Log::instance().line(text);
+    }
     for (int k = 0; k < 3; ++k)
         if (dofs & (1u << k)) v[k] = 0;
     sim.setClumpVelocity(clump, v, w);
@@ -363,7 +367,8 @@ private:
         e.trackEnergy = true;
         sim_.setSettings(e);
         holdStill(sim_, sleeper_.clump, settings_.sleeperDofs,
-                  settings_.progressLabel.substr(0, settings_.progressLabel.find(',')));
+                  record_.cyclesDone == 0 ? settings_.progressLabel.substr(0, settings_.progressLabel.find(','))
+                                          : std::string());
         sim_.setClumpDofs(sleeper_.clump, settings_.sleeperDofs); // stops the held rotations
         sim_.setAutomaticTimeStep(settings_.timeStepSafety);
         // fastener arms in the body frame of the clump as built, and the share of each fastener's load that
