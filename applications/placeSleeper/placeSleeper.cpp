@@ -42,7 +42,10 @@ const config::Schema& placeSleeperDict() {
             .real("fill.ratio", defaults.fillRatio, positive(), "filling ends below this unbalanced-force ratio [-]")
             .real("fill.maxTime", defaults.fillMaxTime, positive(), "longest simulated filling after the highest particle could have landed (it goes on to the trimming after this even when the ratio was not reached) [s]")
             .choice("relax.sleeper", "free", {"free", "held"},
-                    "free: the sleeper seats itself under its weight in the final relaxation; held: it stays where it was built");
+                    "free: the sleeper seats itself under its weight in the final relaxation; held: it stays where it was built")
+            .real("relax.sleeperSpeed", defaults.sleeperSpeed, nonNegative(),
+                  "a free sleeper is at rest when no point of it moves faster than this; the relaxation ends only then "
+                  "(0: on the bed's criteria alone) [m/s]");
         apps::addRelaxationKeys(s);
         s.integer("output.checkpointEvery", defaults.checkpointEvery, closed(0, 1e7),
                   "convergence checks between checkpoints within the fill and a bonded relaxation, which -resume "
@@ -65,6 +68,7 @@ ballast::SleeperPlacementSettings readSettings(const config::Dictionary& d, int 
     s.fillRatio = d.real("fill.ratio");
     s.fillMaxTime = d.real("fill.maxTime");
     s.sleeperFree = d.choice<bool>("relax.sleeper", {{"free", true}, {"held", false}});
+    s.sleeperSpeed = d.real("relax.sleeperSpeed");
     s.relax = apps::readRelaxation(d, threads, progress);
     s.checkpointEvery = static_cast<int>(d.integer("output.checkpointEvery"));
     return s;
@@ -74,11 +78,11 @@ void writeReport(const std::filesystem::path& out, const ballast::SleeperPlaceme
     caseio::CsvTable summary({{"sleeper mass", "kg"}, {"sleeper volume", "m^3"}, {"sleeper spheres", "-"},
                               {"clusters removed", "-"}, {"mass removed", "kg"}, {"clusters added", "-"},
                               {"mass added", "kg"}, {"design level", "m"}, {"start level", "m"}, {"seating level", "m"},
-                              {"base coverage", "-"}, {"bonds broken while relaxing", "-"}});
+                              {"base coverage", "-"}, {"bonds broken while relaxing", "-"}, {"sleeper speed", "m/s"}});
     summary.addRow({r.sleeperMass, r.sleeperVolume, static_cast<double>(r.sleeperSpheres),
                     static_cast<double>(r.clustersRemoved), r.massRemoved, static_cast<double>(r.clustersAdded),
                     r.massAdded, r.sleeper.designLevel, r.startLevel, r.seatingLevel, support.coverage,
-                    static_cast<double>(r.bondsBrokenWhileRelaxing)});
+                    static_cast<double>(r.bondsBrokenWhileRelaxing), r.sleeperSpeed});
     summary.write(out / "summary.csv");
     apps::writePhases(out, r.phases);
     apps::writeBaseSupport(out, support, "Base support after placing the sleeper");

@@ -1,7 +1,7 @@
 // checkSleeper placed STAGE DENSITY: the sleeper clump's mass is DENSITY times the volume of the solid
 //   recorded in the stage, its principal inertia is the solid's (both halved for each mirror plane that
 //   cuts the sleeper: the clump is that part of the whole body), and no ballast sphere overlaps a sleeper
-//   sphere by more than 5 % of the smaller radius.
+//   sphere by more than 5 % of the smaller radius; with REST_SPEED, no sphere of the sleeper moves that fast.
 // checkSleeper voided STAGE: no ballast sphere reaches into a void region recorded in the stage, and the
 //   sleeper's base has no ballast contact over the voids' lengths (less one sleeper-sphere radius at
 //   each edge, where a contact point next to the void can lie).
@@ -20,8 +20,19 @@ using namespace bdem;
 
 namespace {
 
-int checkPlaced(const core::State& state, const ballast::SleeperRecord& sleeper, double density) {
+int checkPlaced(const core::State& state, const ballast::SleeperRecord& sleeper, double density, double restSpeed) {
     int failures = 0;
+    // every member sphere's centre moves at v + w x r; the fastest is the sleeper's speed
+    const int c = sleeper.clump;
+    double fastest = 0;
+    for (std::size_t k = 0; k < state.radius.size(); ++k)
+        if (state.clump[k] == c)
+            fastest = std::max(fastest, (state.clumpVelocity[c] + state.clumpSpin[c].cross(state.position[k] - state.clumpPosition[c])).norm());
+    std::printf("sleeper's fastest sphere moves at %.3g m/s\n", fastest);
+    if (restSpeed > 0 && !(fastest < restSpeed)) {
+        std::printf("FAIL: the sleeper is not at rest (below %.3g m/s)\n", restSpeed);
+        ++failures;
+    }
     const geometry::Solid solid = sleeper.solid(state);
     const double mass = state.clumpMass[sleeper.clump];
     double share = 1;
@@ -89,7 +100,7 @@ int checkVoided(const core::State& state, const ballast::SleeperRecord& sleeper,
 
 int main(int argc, char** argv) {
     if (argc < 3) {
-        std::cerr << "usage: checkSleeper placed STAGE DENSITY | voided STAGE\n";
+        std::cerr << "usage: checkSleeper placed STAGE DENSITY [REST_SPEED] | voided STAGE\n";
         return 1;
     }
     try {
@@ -98,7 +109,7 @@ int main(int argc, char** argv) {
         const ballast::SleeperRecord sleeper = ballast::loadSleeper(extras.numbers, argv[2]);
         const std::string mode = argv[1];
         int failures = 0;
-        if (mode == "placed" && argc >= 4) failures = checkPlaced(state, sleeper, std::stod(argv[3]));
+        if (mode == "placed" && argc >= 4) failures = checkPlaced(state, sleeper, std::stod(argv[3]), argc >= 5 ? std::stod(argv[4]) : 0.0);
         else if (mode == "voided") failures = checkVoided(state, sleeper, extras.numbers["voidBounds"]);
         else {
             std::cerr << "unknown mode " << mode << "\n";

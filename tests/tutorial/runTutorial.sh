@@ -89,7 +89,10 @@ if [ -f postProcessing/packBed/summary.csv ]; then
 fi
 density=$(iniValue constant/materials sleeper density)
 if [ -f stages/placeSleeper/stageInfo ] && ! grep -q '^branchedFrom' stages/placeSleeper/stageInfo; then
-  "$bin/checkSleeper" placed stages/placeSleeper "${density:-2800}" || fail "the placed sleeper"
+  # the sleeper's rest criterion as the tool took it (its log's effective settings, the preset's included)
+  restSpeed=$(awk '$1 == "relax.sleeperSpeed" && $2 == "=" { print $3; exit }' log.placeSleeper)
+  [ -n "$restSpeed" ] || fail "log.placeSleeper gives no relax.sleeperSpeed"
+  "$bin/checkSleeper" placed stages/placeSleeper "${density:-2800}" "$restSpeed" || fail "the placed sleeper"
 fi
 if [ -d stages/voidSleeper ]; then
   "$bin/checkSleeper" voided stages/voidSleeper || fail "the voids under the sleeper"

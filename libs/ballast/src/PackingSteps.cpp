@@ -424,8 +424,13 @@ RelaxOutcome relaxBed(const core::State& start, bool rigidParticles, double safe
 }
 
 RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParticles, double safety, double ratio,
-                      double maxTime, double stepFactor, bool waitForKineticDecay, PhaseChain& chain) {
+                      double maxTime, double stepFactor, bool waitForKineticDecay, PhaseChain& chain,
+                      const std::function<bool(const core::Simulation&)>& atRest) {
     Log& log = Log::instance();
+    auto readyOf = [&atRest](const core::Simulation& sim) -> std::function<bool()> {
+        if (!atRest) return {};
+        return [&atRest, &sim] { return atRest(sim); };
+    };
     auto& values = chain.values();
     const std::size_t first = chain.begun();
     core::State state = chain.resuming() ? chain.state() : core::State{};
@@ -458,7 +463,7 @@ RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParti
             sim.setAutomaticTimeStep(safety);
             values["relax.breaksBefore"] = {breaksOf(sim)};
         }
-        chain.run(sim, ratio, maxTime, {}, {}, waitForKineticDecay, !(stepFactor > 1.0));
+        chain.run(sim, ratio, maxTime, {}, readyOf(sim), waitForKineticDecay, !(stepFactor > 1.0));
         values["relax.broken"] = {breaksOf(sim) - valueOf(values, "relax.breaksBefore", source)};
         sim.removeInertiaScaling();
         state = sim.saveState();
@@ -480,7 +485,7 @@ RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParti
             sim.setAutomaticTimeStep(safety);
             values["bonds.breaksBefore"] = {breaksOf(sim)};
         }
-        chain.run(sim, ratio, maxTime, {}, {}, false);
+        chain.run(sim, ratio, maxTime, {}, readyOf(sim), false);
         values["bonds.broken"] = {breaksOf(sim) - valueOf(values, "bonds.breaksBefore", source)};
         state = sim.saveState();
         chain.end(state);

@@ -188,8 +188,10 @@ RelaxOutcome relaxBed(const core::State& start, bool rigidParticles, double time
                       const PhaseControl& control, double stepFactor = 1.0, bool waitForKineticDecay = true);
 /// The same as phases "relax" and "bonds" of `chain`, checkpointed and resumable; `start` is asked for the
 /// bed only when the relaxation begins afresh. A density-scaled main phase is checkpointed at its end
-/// only: its state holds the scaled masses, not their scale.
+/// only: its state holds the scaled masses, not their scale. `atRest`, where given, must also hold for
+/// either phase to end (one body the bed's criteria hardly see, such as a sleeper).
 RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParticles, double timeStepSafety, double ratio,
-                      double maxTime, double stepFactor, bool waitForKineticDecay, PhaseChain& chain);
+                      double maxTime, double stepFactor, bool waitForKineticDecay, PhaseChain& chain,
+                      const std::function<bool(const core::Simulation&)>& atRest = {});
 
 } // namespace bdem::ballast

@@ -71,6 +71,15 @@ void requireRelaxSettings(const RelaxSettings& r) {
 }
 
 
+double sleeperReach(const SleeperRecord& sleeper) {
+    double reach = 0;
+    for (const Vec3& p : sleeper.vertices) reach = std::max(reach, (p - sleeper.centroidAtCreation).norm());
+    return reach;
+}
+
+/// No point of a rigid body within `reach` of its mass centre moves faster than this.
+double clumpPointSpeed(const Vec3& velocity, const Vec3& spin, double reach) { return velocity.norm() + spin.norm() * reach; }
+
 [[noreturn]] void failToRelax(const RelaxOutcome& outcome, const RelaxSettings& r, const std::string& dictionary) {
     const std::string creep = r.creepSpeed > 0 ? ", and the bed did not come to rest by creep either (relax.creepSpeed = " +
                                                      formatNumber(r.creepSpeed) + " m/s)"
@@ -459,14 +468,35 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     requireRelaxSettings(settings.relax);
     const RelaxSettings& r = settings.relax;
     chain.setCreepCriterion(r.creepSpeed, r.creepWindow, r.creepRatio);
-    const RelaxOutcome relaxed = relaxBed(trimmedAndBonded, r.rigid, r.timeStepSafety, r.ratio, r.maxTime, r.stepFactor, true, chain);
+    // The bed's criteria weigh every particle alike, so one light sleeper can still rock when they hold
+    // (the quick sleeper came out at 2.6 cm/s and 1.07 rad/s on two of its ten base bins). voidSleeper
+    // holds it still, so without this the normal case alone started its load from a moving sleeper.
+    const double reach = sleeperReach(result.sleeper);
+    const int clump = result.sleeper.clump;
+    std::function<bool(const core::Simulation&)> sleeperAtRest;
+    if (settings.sleeperFree && settings.sleeperSpeed > 0)
+        sleeperAtRest = [&](const core::Simulation& relaxing) {
+            return clumpPointSpeed(relaxing.clumpVelocity(clump), relaxing.clumpAngularVelocity(clump), reach) < settings.sleeperSpeed;
+        };
+    const RelaxOutcome relaxed =
+        relaxBed(trimmedAndBonded, r.rigid, r.timeStepSafety, r.ratio, r.maxTime, r.stepFactor, true, chain, sleeperAtRest);
     result.clustersAdded = static_cast<std::size_t>(valueOf(values, "fill.kept", source));
     result.massAdded = valueOf(values, "fill.keptMass", source);
     result.phases = chain.reports();
     result.bondsBrokenWhileRelaxing = relaxed.bondsBroken;
-    if (!relaxed.converged) failToRelax(relaxed, settings.relax, "system/placeSleeperDict");
+    result.sleeperSpeed = clumpPointSpeed(relaxed.state.clumpVelocity[clump], relaxed.state.clumpSpin[clump], reach);
+    if (!relaxed.converged) {
+        if (sleeperAtRest && !(result.sleeperSpeed < settings.sleeperSpeed))
+            throw NumericalError("relax: the sleeper still moves at " + formatNumber(result.sleeperSpeed) + " m/s (its fastest point) after " +
+                                 formatNumber(relaxed.simulatedTime) + " s, not below relax.sleeperSpeed = " +
+                                 formatNumber(settings.sleeperSpeed) + " m/s; raise relax.maxTime or relax.sleeperSpeed in "
+                                 "system/placeSleeperDict");
+        failToRelax(relaxed, settings.relax, "system/placeSleeperDict");
+    }
     result.state = relaxed.state;
     result.seatingLevel = result.sleeper.baseLevel(result.state);
+    log.line("relax: the sleeper's fastest point moves at " + formatNumber(result.sleeperSpeed) + " m/s" +
+             (sleeperAtRest ? " (at rest below relax.sleeperSpeed = " + formatNumber(settings.sleeperSpeed) + " m/s)" : std::string()));
     return result;
 }
 

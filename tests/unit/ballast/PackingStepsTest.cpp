@@ -139,3 +139,30 @@ TEST(PhaseCreepCriterion, AResumedPhaseEndsAtTheSameStepAsTheUnbrokenOne) {
     EXPECT_EQ(again.creepSpeed, whole.creepSpeed);
     EXPECT_EQ(second.positions(), first.positions());
 }
+
+// placeSleeper's light sleeper could still rock when the bed's criteria held: relaxBed's `atRest` must
+// hold too for either of its phases to end, and a body that never comes to rest fails the relaxation
+TEST(RelaxBedAtRest, BothPhasesWaitForTheWatchedBody) {
+    const core::State row = restingRow(false).saveState();
+    PhaseControl control = creepControl(0.0, 0.01, 0.05);
+    auto relax = [&](const std::function<bool(const core::Simulation&)>& atRest) {
+        PhaseChain chain(StageCheckpoints{}, control);
+        return relaxBed([&row] { return row; }, false, 0.2, 0.05, 0.2, 1.0, false, chain, atRest);
+    };
+    const RelaxOutcome alone = relax({});
+    ASSERT_TRUE(alone.converged);
+    ASSERT_EQ(alone.phases.size(), 2u);
+    const double gate = 0.05;
+    ASSERT_LT(alone.phases[0].simulatedTime, 0.5 * gate) << "the bed alone must end before the gate for the test to mean anything";
+
+    // the watched body comes to rest at `gate`: the first phase waits for it, then ends at once
+    const RelaxOutcome gated = relax([&](const core::Simulation& sim) { return sim.time() >= gate; });
+    EXPECT_TRUE(gated.converged);
+    EXPECT_GE(gated.phases[0].simulatedTime, gate);
+    EXPECT_LT(gated.phases[0].simulatedTime, gate + 0.2 * gate);
+
+    // a body that never comes to rest holds each phase to its time limit
+    const RelaxOutcome never = relax([](const core::Simulation&) { return false; });
+    EXPECT_FALSE(never.converged);
+    for (const PhaseReport& p : never.phases) EXPECT_GE(p.simulatedTime, 0.2 - 1e-9) << p.name;
+}

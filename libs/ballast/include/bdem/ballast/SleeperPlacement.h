@@ -62,6 +62,9 @@ struct SleeperPlacementSettings {
     double fillMaxTime = 1.0; ///< [s]
 
     bool sleeperFree = true; ///< in the final relaxation
+    /// the final relaxation ends only once no point of a free sleeper moves faster than this; 0: the bed's
+    /// criteria alone [m/s]
+    double sleeperSpeed = 1e-3;
     RelaxSettings relax;     ///< also the step, checks and threads of the filling
     /// checks between checkpoints within the fill and a bonded relaxation (one at every phase end too); 0: only those
     int checkpointEvery = 100;
@@ -76,6 +79,7 @@ struct SleeperPlacementResult {
     double massRemoved = 0, massAdded = 0; ///< [kg]
     double startLevel = 0;     ///< base level it was built at: design, or higher on ballast that stays [m]
     double seatingLevel = 0;   ///< base level after the relaxation [m]
+    double sleeperSpeed = 0;   ///< the fastest point of the sleeper after the relaxation [m/s]
     std::size_t bondsBrokenWhileRelaxing = 0;
     std::vector<PhaseReport> phases;
 };
