@@ -39,6 +39,8 @@ expect 1 "mesh file does not exist" -- "${place[@]}" -set sleeper.shape=mesh -se
 expect 1 "centreLength" -- "${place[@]}" -set profile.centreLength=0.08
 expect 1 "sleeper.sphereRadius.*no sphere fits" -- "${place[@]}" -set sleeper.sphereRadius=0.05
 expect 1 "more than the model length" -- "${place[@]}" -set profile.baseWidth=0.2 -set profile.topWidth=0.1
+# a sleeper that does not come to rest within the relaxation's time fails it, naming the key
+expect 2 "sleeper still moves.*relax.sleeperSpeed" -- "${place[@]}" -set relax.sleeperSpeed=1e-9 -set relax.maxTime=0.02
 [ "$(cat stages/*/stageInfo | md5sum)" = "$before" ] || fail "a refused run changed a stage"
 # Every shipped preset's sleeper fits its bay, and a bay that cannot hold its sleeper is refused before
 # the bed is read. In a case whose packBed stage is only a stub stageInfo, placeSleeper with a preset that

@@ -486,11 +486,15 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     result.bondsBrokenWhileRelaxing = relaxed.bondsBroken;
     result.sleeperSpeed = clumpPointSpeed(relaxed.state.clumpVelocity[clump], relaxed.state.clumpSpin[clump], reach);
     if (!relaxed.converged) {
-        if (sleeperAtRest && !(result.sleeperSpeed < settings.sleeperSpeed))
+        if (sleeperAtRest && !(result.sleeperSpeed < settings.sleeperSpeed)) {
+            const std::string bedState = relaxed.finalRatio < r.ratio ? "the bed met its ratio"
+                                                                 : "the bed's unbalanced-force ratio is " + formatNumber(relaxed.finalRatio) +
+                                                                       ", above its target " + formatNumber(r.ratio) + " too";
             throw NumericalError("relax: the sleeper still moves at " + formatNumber(result.sleeperSpeed) + " m/s (its fastest point) after " +
                                  formatNumber(relaxed.simulatedTime) + " s, not below relax.sleeperSpeed = " +
-                                 formatNumber(settings.sleeperSpeed) + " m/s; raise relax.maxTime or relax.sleeperSpeed in "
+                                 formatNumber(settings.sleeperSpeed) + " m/s (" + bedState + "); raise relax.maxTime or relax.sleeperSpeed in "
                                  "system/placeSleeperDict");
+        }
         failToRelax(relaxed, settings.relax, "system/placeSleeperDict");
     }
     result.state = relaxed.state;
