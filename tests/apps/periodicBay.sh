@@ -4,7 +4,8 @@
 # pairs across the boundary, the state saved with the step limit; placeSleeper, with its own step limit
 # over the bed's, fills the cribs of that bay without overlaps across the boundary; a period shorter than two particle sizes is
 # refused naming the key, and leaves the stage that is there untouched. packBed and placeSleeper, held to
-# a ratio out of reach, end their relaxations at rest by creep (relax.creepSpeed), and say so.
+# a ratio out of reach, end their relaxations at rest by creep (relax.creepSpeed), and say so
+# (placeSleeper on the bed's criteria alone: at a creep of 1 cm/s the sleeper does not come to rest).
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 bin="$1"
@@ -61,7 +62,7 @@ EOF
 # run.stepLimit = bound here, after packBed's spectral: the tool's own choice goes over its input stage's
 "$bin/placeSleeper" -case "$c" "${small[@]}" -set run.stepLimit=bound -threads "${BDEM_TEST_THREADS:-2}" -set sleeper.sphereRadius=0.004 \
   -set fill.ratio=0.3 -set relax.ratio=1e-9 -set relax.creepSpeed=0.01 -set relax.creepWindow=0.005 -set relax.creepRatio=0.3 \
-  -set run.kineticDecay=0.3 >"$c/log.place" 2>&1 || { tail "$c/log.place"; fail "placeSleeper on the periodic bed"; }
+  -set run.kineticDecay=0.3 -set relax.sleeperSpeed=0 >"$c/log.place" 2>&1 || { tail "$c/log.place"; fail "placeSleeper on the periodic bed"; }
 grep "finished in" "$c/log.place"
 # its relaxation (rigid particles, then the bonds) comes to rest by creep as packBed's does
 for phase in relax bonds; do

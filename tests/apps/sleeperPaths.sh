@@ -16,7 +16,9 @@ mkdir -p "$work/case/stages"
 cp -r "$source/constant" "$source/system" "$work/case/"
 cp -r "$source/stages/generateGradation" "$source/stages/packBed" "$work/case/stages/"
 cd "$work/case" || exit 1
-short=(-set run.preset=test -threads "${BDEM_TEST_THREADS:-2}" -set relax.ratio=1 -set relax.maxTime=0.5 -set run.kineticDecay=0.9)
+# on the bed's criteria alone: a sleeper at rest and a calm bed at the same check are not in 0.5 s's reach
+short=(-set run.preset=test -threads "${BDEM_TEST_THREADS:-2}" -set relax.ratio=1 -set relax.maxTime=0.5 -set run.kineticDecay=0.9
+       -set relax.sleeperSpeed=0)
 for path in "-set fill.maxTime=0.001" "-set relax.particles=bonded -set relax.densityScaling=4" \
             "-set relax.particles=bonded -set relax.densityScaling=4 -set removal.rule=anySphere"; do
   read -r -a extra <<<"$path"

@@ -24,14 +24,15 @@ cp -r "$source/stages/generateGradation" "$source/stages/packBed" "$source/stage
 
 common=(-case . -threads "${BDEM_TEST_THREADS:-2}" -set run.preset=test)
 # packBed: a rain of about 0.45 s simulated (the column's fall time; its ratio is never reached before),
-# short phases after it. placeSleeper: a fill of its fall time and 0.05 s more, a short relaxation.
+# short phases after it. placeSleeper: a fill of its fall time and 0.05 s more, a short relaxation (on
+# the bed's criteria alone: a sleeper at rest and a bed calm at the same check are not in 0.5 s's reach).
 # voidSleeper: the endsHanging voids, relaxed as rigid particles and then bonded (the defaults).
 argsOf() {
   case "$1" in
     packBed) echo "-set output.checkpointEvery=20 -set packing.checkInterval=50 -set rain.maxTime=0.01 -set rain.ratio=1e-9 -set compaction.control=none" \
                   "-set relax.ratio=1 -set relax.maxTime=0.5 -set packing.kineticDecay=0.9" ;;
     placeSleeper) echo "-set output.checkpointEvery=20 -set run.checkInterval=50 -set fill.maxTime=0.05 -set fill.ratio=1e-9 -set relax.ratio=1" \
-                       "-set relax.maxTime=0.5 -set run.kineticDecay=0.9" ;;
+                       "-set relax.maxTime=0.5 -set run.kineticDecay=0.9 -set relax.sleeperSpeed=0" ;;
     voidSleeper) echo "-set output.checkpointEvery=200 -set void.case=endsHanging -set run.checkInterval=50 -set relax.maxTime=2" ;;
   esac
 }
