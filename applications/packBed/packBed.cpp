@@ -14,6 +14,7 @@
 #include "bdem/caseio/StateFile.h"
 #include "bdem/tool/Tool.h"
 
+#include <cmath>
 #include <cstdio>
 
 using namespace bdem;
@@ -127,13 +128,19 @@ void writeReport(const std::filesystem::path& out, const ballast::PackingResult&
     plot.series = {target, surface};
     caseio::plotPng(out / "profile.png", plot);
 
-    char text[400];
+    // a bed a few particles thick has hardly a point a mean size from every boundary: say so, not "nan"
+    char core[160];
+    if (std::isfinite(m.corePorosity))
+        std::snprintf(core, sizeof core, "in the core %.4f (%zu samples)", m.corePorosity, m.coreSamples);
+    else
+        std::snprintf(core, sizeof core, "no core porosity (%zu sampled points a mean particle size from every boundary, 1000 needed)",
+                      m.coreSamples);
+    char text[480];
     std::snprintf(text, sizeof text,
                   "\nbed: %zu clusters, %zu spheres, solid %.4g m^3\n"
-                  "porosity in the section %.4f, in the core %.4f (%zu samples)\n"
+                  "porosity in the section %.4f, %s\n"
                   "coordination %.2f particles per particle, %.2f spheres of other particles per sphere",
-                  m.clusters, m.spheres, m.solidVolume, m.sectionPorosity, m.corePorosity, m.coreSamples,
-                  m.coordination, m.sphereCoordination);
+                  m.clusters, m.spheres, m.solidVolume, m.sectionPorosity, core, m.coordination, m.sphereCoordination);
     Log::instance().line(text);
 }
 

@@ -67,18 +67,18 @@ std::uint64_t SphereHash::key(long x, long y, long z) {
 }
 
 namespace {
-std::string phaseDetails(core::Simulation& sim, double ratio) {
+std::string phaseDetails(core::Simulation& sim, double ratio, const PhaseCondition& ready) {
     char text[200];
     std::snprintf(text, sizeof text, "t = %.4g s  Ek = %.3g J  ratio = %.3g  dt = %.3g s", sim.time(),
                   sim.energy().kinetic, ratio, sim.timeStep());
-    return text;
+    return ready.describe ? text + ("  " + ready.describe()) : std::string(text);
 }
 
 } // namespace
 
 PhaseReport runPhase(core::Simulation& sim, const std::string& name, double ratioTarget, double maxTime,
                      const PhaseControl& settings, const std::function<void()>& everyCheck,
-                     const std::function<bool()>& ready, bool waitForKineticDecay) {
+                     const PhaseCondition& ready, bool waitForKineticDecay) {
     PhaseReport report;
     report.name = name;
     Stopwatch clock;
@@ -107,7 +107,7 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
         // count of that cap is estimated again at every check.
         const auto stepsDone = static_cast<double>(sim.stepCount() - firstStep);
         progress.setBound(stepsDone + std::max(0.0, maxTime - (sim.time() - start)) / sim.timeStep());
-        progress.update(stepsDone, phaseDetails(sim, ratio));
+        progress.update(stepsDone, phaseDetails(sim, ratio, ready));
         // The creep is measured over whole windows, not from the velocities: rattlers and the bed's
         // elastic ringing move the mass centre back and forth, a creeping slope moves it down.
         bool creepCalm = false;
@@ -132,7 +132,7 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
         const bool calm = !waitForKineticDecay || kinetic <= settings.kineticDecay * peakKinetic;
         stillMoving = !calm;
         if ((ratio < ratioTarget && calm) || creepCalm) {
-            if (!ready || ready()) {
+            if (!ready || ready.holds()) {
                 report.converged = true;
                 report.atRestByCreep = !(ratio < ratioTarget && calm);
                 break;
@@ -143,7 +143,7 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
             settings.checkpoint(sim, PhaseResume{start, firstStep, peakKinetic, wallBefore + clock.seconds(), windowStart,
                                                  windowHeight, calmWindows});
     }
-    progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio), true);
+    progress.update(static_cast<double>(sim.stepCount() - firstStep), phaseDetails(sim, ratio, ready), true);
     report.steps = sim.stepCount() - firstStep;
     report.simulatedTime = sim.time() - start;
     report.wallTime = wallBefore + clock.seconds();
@@ -242,7 +242,7 @@ PhaseChain::Start PhaseChain::begin(const std::string& name) {
 }
 
 PhaseReport PhaseChain::run(core::Simulation& sim, double ratioTarget, double maxTime, const std::function<void()>& everyCheck,
-                            const std::function<bool()>& ready, bool waitForKineticDecay, bool checkpointsWithin) {
+                            const PhaseCondition& ready, bool waitForKineticDecay, bool checkpointsWithin) {
     PhaseControl control = control_;
     if (!checkpointsWithin) control.checkpointEvery = 0;
     const std::optional<PhaseResume> resume = within_;
@@ -425,11 +425,17 @@ RelaxOutcome relaxBed(const core::State& start, bool rigidParticles, double safe
 
 RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParticles, double safety, double ratio,
                       double maxTime, double stepFactor, bool waitForKineticDecay, PhaseChain& chain,
-                      const std::function<bool(const core::Simulation&)>& atRest) {
+                      const BodyAtRest& atRest) {
     Log& log = Log::instance();
-    auto readyOf = [&atRest](const core::Simulation& sim) -> std::function<bool()> {
+    auto readyOf = [&atRest](const core::Simulation& sim) -> PhaseCondition {
         if (!atRest) return {};
-        return [&atRest, &sim] { return atRest(sim); };
+        return {[&atRest, &sim] { return atRest.speed(sim) < atRest.limit; },
+                [&atRest, &sim] {
+                    char text[120];
+                    std::snprintf(text, sizeof text, "%s %.3g m/s (at rest below %.3g)", atRest.name.c_str(), atRest.speed(sim),
+                                  atRest.limit);
+                    return std::string(text);
+                }};
     };
     auto& values = chain.values();
     const std::size_t first = chain.begun();

@@ -11,6 +11,8 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <string>
+#include <type_traits>
 #include <unordered_map>
 
 namespace bdem::ballast {
@@ -73,13 +75,27 @@ struct PhaseControl {
     double creepTimeScale = 1.0;
 };
 
+/// What must hold besides the bed's criteria for a phase to end (the rain's particles down, the plate
+/// arrived, the sleeper at rest). `describe`, where given, goes into every progress line: a phase that
+/// has met the bed's criteria and waits on this one would otherwise show nothing that explains the wait.
+struct PhaseCondition {
+    std::function<bool()> holds;
+    std::function<std::string()> describe;
+    PhaseCondition() = default;
+    template <class F, std::enable_if_t<std::is_invocable_r_v<bool, F&>, int> = 0>
+    PhaseCondition(F condition) : holds(std::move(condition)) {}
+    PhaseCondition(std::function<bool()> condition, std::function<std::string()> description)
+        : holds(std::move(condition)), describe(std::move(description)) {}
+    explicit operator bool() const { return static_cast<bool>(holds); }
+};
+
 /// Step until the particle ratio is below ratioTarget (checked every checkInterval steps), or the bed
 /// creeps slower than control.creepSpeed where that is set, or maxTime passes. `ready` must also hold for the phase to end (the ratio alone can be small while particles
 /// still fall or before a plate has arrived); with waitForKineticDecay the kinetic energy must also have
 /// fallen to kineticDecay of its peak in the phase.
 PhaseReport runPhase(core::Simulation& sim, const std::string& name, double ratioTarget, double maxTime,
                      const PhaseControl& control, const std::function<void()>& everyCheck = {},
-                     const std::function<bool()>& ready = {}, bool waitForKineticDecay = true);
+                     const PhaseCondition& ready = {}, bool waitForKineticDecay = true);
 
 /// A stage run as a chain of named phases (packBed's rain, compaction, ...), with a checkpoint at the end
 /// of each phase and every checkpointEvery checks within one, and resumed from any of them bit for bit:
@@ -106,7 +122,7 @@ public:
     /// Run the phase begun on `sim` to its criterion (runPhase, with the chain's checkpoints; only at its
     /// end without checkpointsWithin).
     PhaseReport run(core::Simulation& sim, double ratioTarget, double maxTime, const std::function<void()>& everyCheck = {},
-                    const std::function<bool()>& ready = {}, bool waitForKineticDecay = true, bool checkpointsWithin = true);
+                    const PhaseCondition& ready = {}, bool waitForKineticDecay = true, bool checkpointsWithin = true);
     /// The creep criterion of the phases run from now on (PhaseControl::creepSpeed; 0: off).
     void setCreepCriterion(double speed, double window, double ratioCap);
     /// PhaseControl::creepTimeScale of the phases run from now on.
@@ -186,12 +202,21 @@ struct RelaxOutcome {
 /// again (voidSleeper's passes) may rely on the ratio alone.
 RelaxOutcome relaxBed(const core::State& start, bool rigidParticles, double timeStepSafety, double ratio, double maxTime,
                       const PhaseControl& control, double stepFactor = 1.0, bool waitForKineticDecay = true);
+/// One body that the bed's criteria hardly see (a light sleeper among heavy stones) and that must be at rest
+/// too: the speed of its fastest point below `limit`.
+struct BodyAtRest {
+    std::string name; ///< in the progress lines
+    std::function<double(const core::Simulation&)> speed; ///< [m/s]
+    double limit = 0.0; ///< [m/s]
+    explicit operator bool() const { return static_cast<bool>(speed); }
+};
+
 /// The same as phases "relax" and "bonds" of `chain`, checkpointed and resumable; `start` is asked for the
 /// bed only when the relaxation begins afresh. A density-scaled main phase is checkpointed at its end
 /// only: its state holds the scaled masses, not their scale. `atRest`, where given, must also hold for
 /// either phase to end (one body the bed's criteria hardly see, such as a sleeper).
 RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParticles, double timeStepSafety, double ratio,
                       double maxTime, double stepFactor, bool waitForKineticDecay, PhaseChain& chain,
-                      const std::function<bool(const core::Simulation&)>& atRest = {});
+                      const BodyAtRest& atRest = {});
 
 } // namespace bdem::ballast

@@ -473,11 +473,13 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     // holds it still, so without this the normal case alone started its load from a moving sleeper.
     const double reach = sleeperReach(result.sleeper);
     const int clump = result.sleeper.clump;
-    std::function<bool(const core::Simulation&)> sleeperAtRest;
+    BodyAtRest sleeperAtRest;
     if (settings.sleeperFree && settings.sleeperSpeed > 0)
-        sleeperAtRest = [&](const core::Simulation& relaxing) {
-            return clumpPointSpeed(relaxing.clumpVelocity(clump), relaxing.clumpAngularVelocity(clump), reach) < settings.sleeperSpeed;
-        };
+        sleeperAtRest = {"sleeper",
+                         [&](const core::Simulation& relaxing) {
+                             return clumpPointSpeed(relaxing.clumpVelocity(clump), relaxing.clumpAngularVelocity(clump), reach);
+                         },
+                         settings.sleeperSpeed};
     const RelaxOutcome relaxed =
         relaxBed(trimmedAndBonded, r.rigid, r.timeStepSafety, r.ratio, r.maxTime, r.stepFactor, true, chain, sleeperAtRest);
     result.clustersAdded = static_cast<std::size_t>(valueOf(values, "fill.kept", source));

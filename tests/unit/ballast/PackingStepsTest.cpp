@@ -3,11 +3,15 @@
 // A phase resumed from a checkpoint in the middle of a creep window ends where the unbroken run does.
 #include "PackingSteps.h"
 #include "SceneHelpers.h"
+#include "TempDir.h"
+#include "bdem/base/Log.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <optional>
+#include <sstream>
 
 using namespace bdem;
 using namespace bdem::ballast;
@@ -145,7 +149,7 @@ TEST(PhaseCreepCriterion, AResumedPhaseEndsAtTheSameStepAsTheUnbrokenOne) {
 TEST(RelaxBedAtRest, BothPhasesWaitForTheWatchedBody) {
     const core::State row = restingRow(false).saveState();
     PhaseControl control = creepControl(0.0, 0.01, 0.05);
-    auto relax = [&](const std::function<bool(const core::Simulation&)>& atRest) {
+    auto relax = [&](const BodyAtRest& atRest) {
         PhaseChain chain(StageCheckpoints{}, control);
         return relaxBed([&row] { return row; }, false, 0.2, 0.05, 0.2, 1.0, false, chain, atRest);
     };
@@ -156,13 +160,31 @@ TEST(RelaxBedAtRest, BothPhasesWaitForTheWatchedBody) {
     ASSERT_LT(alone.phases[0].simulatedTime, 0.5 * gate) << "the bed alone must end before the gate for the test to mean anything";
 
     // the watched body comes to rest at `gate`: the first phase waits for it, then ends at once
-    const RelaxOutcome gated = relax([&](const core::Simulation& sim) { return sim.time() >= gate; });
+    const RelaxOutcome gated = relax({"body", [&](const core::Simulation& sim) { return gate - sim.time(); }, 0.0});
     EXPECT_TRUE(gated.converged);
     EXPECT_GE(gated.phases[0].simulatedTime, gate);
     EXPECT_LT(gated.phases[0].simulatedTime, gate + 0.2 * gate);
 
     // a body that never comes to rest holds each phase to its time limit
-    const RelaxOutcome never = relax([](const core::Simulation&) { return false; });
+    const RelaxOutcome never = relax({"body", [](const core::Simulation&) { return 1.0; }, 0.5});
     EXPECT_FALSE(never.converged);
     for (const PhaseReport& p : never.phases) EXPECT_GE(p.simulatedTime, 0.2 - 1e-9) << p.name;
+}
+
+// a phase that has met the bed's criteria and waits on another condition says so in its progress lines
+TEST(RelaxBedAtRest, TheProgressLinesSayWhatThePhaseWaitsFor) {
+    core::Simulation sim = restingRow(false);
+    const PhaseCondition waiting{[&sim] { return sim.time() >= 0.02; }, [] { return std::string("sleeper 0.042 m/s"); }};
+    bdem::test::TempDir dir("bdemPhaseWaits");
+    const std::string file = (dir.root / "log").string();
+    Log::instance().setQuiet(true);
+    Log::instance().openFile(file);
+    const PhaseReport report = runPhase(sim, "relax", 0.05, 0.2, creepControl(0.0, 0.01, 0.05), {}, waiting, false);
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string printed = text.str();
+    EXPECT_TRUE(report.converged);
+    EXPECT_NE(printed.find("ratio = "), std::string::npos) << printed;
+    EXPECT_NE(printed.find("sleeper 0.042 m/s"), std::string::npos) << printed;
 }
