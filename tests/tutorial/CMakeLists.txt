@@ -14,7 +14,7 @@ foreach(case normal endsHanging middleHanging endsAndMiddleHanging)
     set_tests_properties(tutorial.${case} PROPERTIES FIXTURES_REQUIRED tutorialBed)
   endif()
 endforeach()
-add_test(NAME tutorial.compareCases COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compareCases.sh ${BDEM_TUTORIAL_WORK})
+add_test(NAME tutorial.compareCases COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compareCases.sh ${BDEM_TUTORIAL_WORK} ${PROJECT_SOURCE_DIR})
 set_tests_properties(tutorial.compareCases PROPERTIES LABELS tutorial TIMEOUT 120 RESOURCE_LOCK tutorialRuns
                      DEPENDS "tutorial.endsHanging;tutorial.middleHanging;tutorial.endsAndMiddleHanging"
                      FIXTURES_REQUIRED tutorialBed)
