@@ -202,8 +202,9 @@ struct RelaxOutcome {
 /// again (voidSleeper's passes) may rely on the ratio alone.
 RelaxOutcome relaxBed(const core::State& start, bool rigidParticles, double timeStepSafety, double ratio, double maxTime,
                       const PhaseControl& control, double stepFactor = 1.0, bool waitForKineticDecay = true);
-/// One body that the bed's criteria hardly see (a light sleeper among heavy stones) and that must be at rest
-/// too: the speed of its fastest point below `limit`.
+/// One body that the bed's criteria hardly see (one body among thousands of stones, whose motion the
+/// bed's sums of forces and energy dilute) and that must be at rest too: the speed of its fastest point
+/// below `limit`.
 struct BodyAtRest {
     std::string name; ///< in the progress lines
     std::function<double(const core::Simulation&)> speed; ///< [m/s]
