@@ -116,10 +116,16 @@ ballast::CyclicSettings readSettings(tool::Context& ctx, const geometry::BedSect
     return s;
 }
 
-// A checkpoint of the creep baseline holds this key; those of the loaded run hold the finished
-// baseline's per-cycle table under the other, as the stage does.
+// The loaded run comes first: it holds the study's answers, so a long run shows its cost per loaded cycle
+// in its first hours, not after the whole baseline. A checkpoint of the creep baseline holds
+// kCreepInProgress; the finished loaded run then waits whole in the work folder (kLoadedRun, its wall
+// time per cycle under kLoadedWallPerCycle), so a kill during the baseline never runs it again. The
+// stage holds the baseline's per-cycle table under kCreepCycles; so did the loaded run's checkpoints of
+// the versions that ran the baseline first, which still resume as such.
 constexpr const char* kCreepInProgress = "cyclicCreepLeg";
 constexpr const char* kCreepCycles = "cyclicCreepCycles";
+constexpr const char* kLoadedRun = "loadedRun";
+constexpr const char* kLoadedWallPerCycle = "cyclicWallPerCycle";
 
 std::vector<double> flatten(const std::vector<std::vector<double>>& rows) {
     std::vector<double> values;
@@ -288,32 +294,50 @@ void runCyclicLoad(tool::Context& ctx) {
     ballast::CyclicRecord record, creepRecord;
     std::vector<std::vector<double>> creepCycles;
     core::State start = input, creepStart = input;
-    bool creepToRun = creepBaseline;
+    std::optional<core::State> loadedFinal;
+    double wallPerCycle = 0;
+    const fs::path loadedRunFolder = folder.folder() / kLoadedRun;
     caseio::StateExtras saved;
     if (std::optional<core::State> resumed = folder.resumeOrStart(ctx, saved)) {
         const std::string where = folder.folder().string();
         if (saved.numbers.count(kCreepInProgress)) {
             creepStart = std::move(*resumed);
             creepRecord = ballast::CyclicRecord::load(saved.numbers, where);
-            Log::instance().line("  " + std::to_string(creepRecord.cyclesDone) + " cycles of the creep baseline done");
+            caseio::StateExtras loadedExtras;
+            loadedFinal = caseio::readState(loadedRunFolder, &loadedExtras);
+            record = ballast::CyclicRecord::load(loadedExtras.numbers, loadedRunFolder.string());
+            const auto wall = loadedExtras.numbers.find(kLoadedWallPerCycle);
+            if (wall == loadedExtras.numbers.end() || wall->second.size() != 1)
+                throw InputError(loadedRunFolder.string() + ": the loaded run has no '" + kLoadedWallPerCycle + "'; it is damaged");
+            wallPerCycle = wall->second[0];
+            Log::instance().line("  the loaded run is done (" + std::to_string(record.cyclesDone) + " cycles); " +
+                                 std::to_string(creepRecord.cyclesDone) + " cycles of the creep baseline done");
         } else {
             start = std::move(*resumed);
             record = ballast::CyclicRecord::load(saved.numbers, where);
             creepCycles = creepCyclesFrom(saved.numbers, where);
-            creepToRun = false;
             Log::instance().line("  " + std::to_string(record.cyclesDone) + " cycles done");
         }
     }
-    if (creepToRun) {
-        creepCycles = runCreepBaseline(creepStart, sleeper, settings, creepRecord, folder);
-        // cycle 0 of the loaded run: from here a kill does not run the baseline again
-        CyclicWork(folder, creepCycles).checkpoint(0, input, record);
-    }
     CyclicWork work(folder, creepCycles);
-    Stopwatch clock;
-    const int cyclesBefore = record.cyclesDone;
-    const core::State final = ballast::runCyclic(start, sleeper, settings, record, work);
-    const double wallPerCycle = clock.seconds() / std::max(1, settings.cycles - cyclesBefore);
+    const bool creepToRun = creepBaseline && creepCycles.empty();
+    if (!loadedFinal) {
+        Stopwatch clock;
+        const int cyclesBefore = record.cyclesDone;
+        loadedFinal = ballast::runCyclic(start, sleeper, settings, record, work);
+        wallPerCycle = clock.seconds() / std::max(1, settings.cycles - cyclesBefore);
+        if (creepToRun) {
+            caseio::StateExtras kept = inputExtras;
+            record.store(kept.numbers);
+            kept.numbers[kLoadedWallPerCycle] = {wallPerCycle};
+            apps::CheckpointFolder::writeFolder(loadedRunFolder, *loadedFinal, kept);
+            // cycle 0 of the baseline: from here a kill does not run the loaded cycles again
+            folder.setNamePrefix("creep_");
+            CreepWork(folder).checkpoint(0, input, creepRecord);
+        }
+    }
+    if (creepToRun) creepCycles = runCreepBaseline(creepStart, sleeper, settings, creepRecord, folder);
+    const core::State& final = *loadedFinal;
 
     caseio::StateExtras extras = inputExtras;
     record.store(extras.numbers);
