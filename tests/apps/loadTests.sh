@@ -67,6 +67,11 @@ rm -rf stages/runCyclic postProcessing/runCyclic
 # that of a run whose load is a table of zeros (no load reached another way), and the net settlement in
 # the summary is the loaded settlement less it
 grep -q "^creep baseline after 3 cycles" log.reference || fail "the reference run has no creep baseline"
+# the loaded cycles come first, so a long run shows the load's results and cost before the baseline's
+loadedEnd=$(grep -n '^checkpoint after cycle 2:' log.reference | cut -d: -f1)
+creepBegin=$(grep -n '^checkpoint after creep cycle 0:' log.reference | cut -d: -f1)
+[ -n "$loadedEnd" ] && [ -n "$creepBegin" ] && [ "$loadedEnd" -lt "$creepBegin" ] ||
+  fail "the creep baseline did not begin after the loaded run's last checkpoint (lines '$loadedEnd' and '$creepBegin' of log.reference)"
 creep=$(sed -n 's/^creepSettlement = //p' reference/stageInfo)
 printf 'time [s],force per fastener [N]\n0,0\n1,0\n' > constant/load.csv
 "${cyclic[@]}" -set load.spectrum=table -set creep.baseline=none > log.zeroTable 2>&1 || fail "the zero-table run failed: $(tail -5 log.zeroTable)"
