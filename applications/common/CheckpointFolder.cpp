@@ -31,13 +31,21 @@ std::optional<core::State> CheckpointFolder::resumeOrStart(const tool::Context& 
     const std::string found = latest();
     Log& log = Log::instance();
     if (ctx.resume() && !found.empty()) {
-        const std::string changed = tool::resumeMismatch(identity(), identityNow);
-        if (!changed.empty())
+        const tool::ResumeDifferences differences = tool::resumeDifferences(identity(), identityNow);
+        if (!differences.refused.empty())
             throw InputError("-resume: the checkpoint " + (folder_ / found).string() +
-                             " was made with other settings or input (" + changed +
+                             " was made with other settings or input (" + differences.refused +
                              "); resume with the settings it was made with, or start again with -overwrite");
         log.line("resuming from " + (folder_ / found).string());
-        return caseio::readState(folder_ / found, &saved);
+        core::State state = caseio::readState(folder_ / found, &saved);
+        raisedLimits_ = differences.raisedLimits;
+        if (!raisedLimits_.empty()) {
+            for (const std::string& said : differences.raisedSaid) log.line("-resume: a raised time limit, " + said);
+            // The run goes on under the new limits, so a later resume compares with them; recorded with the
+            // next checkpoint, once the chain has accepted the raise (PhaseChain::begin), not before.
+            identityPending_ = identityNow;
+        }
+        return state;
     }
     if (ctx.resume()) log.line("no checkpoint to resume from in " + folder_.string() + "; starting from the beginning");
     if (!found.empty() && !ctx.overwrite())
@@ -58,6 +66,11 @@ void CheckpointFolder::checkpointNumbers(const char* unit, int count, const core
     caseio::StateExtras extras = extras_;
     for (const auto& [key, values] : numbers) extras.numbers[key] = values;
     const std::string previous = latest();
+    // before the checkpoint: one made under the raised limits must never be judged against the old ones
+    if (!identityPending_.empty()) {
+        caseio::writeFileAtomically(folder_ / "identity", identityPending_);
+        identityPending_.clear();
+    }
     writeFolder(folder_ / name, state, extras);
     caseio::writeFileAtomically(folder_ / "latest", name + "\n");
     if (!previous.empty() && previous != name) fs::remove_all(folder_ / previous);
@@ -84,6 +97,7 @@ ChainCheckpoints::ChainCheckpoints(const tool::Context& ctx, const std::string& 
         checkpoints_.resumeState = &*resumed_;
         checkpoints_.resumeRecord = &saved_.numbers;
         checkpoints_.resumeSource = (folder_.folder() / folder_.latest()).string();
+        checkpoints_.raisedLimits = folder_.raisedLimits();
     }
 }
 

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -26,8 +27,11 @@ public:
     /// How the run begins. With -resume and a checkpoint made with the same settings and input: that
     /// checkpoint's state, its extras in `saved`. Otherwise nothing (the run starts from its input) and
     /// the folder is made afresh, after refusing (OverwriteRefused) to delete an earlier run's checkpoint
-    /// without -overwrite. A checkpoint of other settings is an InputError naming what changed.
+    /// without -overwrite. A checkpoint of other settings is an InputError naming what changed; raised
+    /// time limits are not (tool::resumeDifferences): they are logged and kept in raisedLimits().
     std::optional<core::State> resumeOrStart(const tool::Context& ctx, caseio::StateExtras& saved);
+    /// The time limits (keys) the resumed run raised; empty when it raised none or did not resume.
+    const std::set<std::string>& raisedLimits() const { return raisedLimits_; }
 
     /// Store `state` with the extras plus `record`'s numbers as the checkpoint after `unit` `count`
     /// (cycle 4: checkpoint_000004; an empty unit: the count alone), and make it the latest.
@@ -65,6 +69,8 @@ private:
     std::filesystem::path folder_;
     caseio::StateExtras extras_;
     std::string prefix_;
+    std::set<std::string> raisedLimits_;
+    std::string identityPending_; ///< the identity with raised limits, written with the next checkpoint
 };
 
 /// The checkpoints of a tool whose stage runs as a chain of phases (packBed, placeSleeper), in its work

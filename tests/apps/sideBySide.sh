@@ -89,6 +89,18 @@ chmod +x bin/killedTool
 [ -f tool/log.brokenTool.failed ] && [ ! -f tool/log.brokenTool.running ] && [ ! -f tool/log.brokenTool ] ||
   fail "a failed tool's logs: $(ls tool)"
 
+# a failed run that left a checkpoint in its work folder goes on from it (with -resume), one without does not
+rm -f tool/log.resumableTool
+mkdir -p tool/stages/.resumableTool.work && echo checkpoint_000001 > tool/stages/.resumableTool.work/latest
+: > tool/log.resumableTool.failed
+said=$(cd tool && PATH="$work/bin:$PATH" runTool resumableTool) || fail "runTool after a failed run with a checkpoint failed"
+grep -q "failed and left a checkpoint" <<<"$said" || fail "runTool does not say it goes on from the failed run's checkpoint: $said"
+grep -q -- "-resume" tool/log.resumableTool || fail "a failed run's checkpoint was not resumed: $(cat tool/log.resumableTool)"
+rm -f tool/log.plainTool
+mkdir -p tool/stages/.plainTool.work && echo checkpoint_000001 > tool/stages/.plainTool.work/latest
+(cd tool && PATH="$work/bin:$PATH" runTool plainTool >/dev/null) || fail "runTool plainTool with a work folder failed"
+grep -q -- "-resume" tool/log.plainTool && fail "-resume given to a tool that does not take it: $(cat tool/log.plainTool)"
+
 [ "$(BDEM_CASES_AT_ONCE=3 casesAtOnce 4)" = 3 ] || fail "BDEM_CASES_AT_ONCE=3 is not taken"
 [ "$(BDEM_CASES_AT_ONCE=9 casesAtOnce 4)" = 4 ] || fail "more cases at once than cases"
 for bad in 0 two -1; do

@@ -8,7 +8,10 @@
 #     relaxation), and (packBed, placeSleeper) at a random moment in the first half of its checkpoints, it refuses to start again without
 #     -resume (exit 3, the checkpoint kept) or with another setting (exit 1, naming the key); with
 #     -resume it goes on from where it stood and ends bit-identical to the run that never stopped,
-#     leaving no work folder.
+#     leaving no work folder;
+#   - (placeSleeper) a relaxation that failed at its time limit goes on, resumed with that limit raised,
+#     to the stage the raised limit gives from the start; a lowered limit, or a raised one that a phase
+#     done before the checkpoint had ended at, is refused.
 # Usage: stageResume.sh BIN_DIR WORK_DIR
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -37,9 +40,10 @@ argsOf() {
   esac
 }
 firstPhase() { case "$1" in packBed) echo rain ;; placeSleeper) echo fill ;; voidSleeper) echo relax ;; esac; }
-changedSetting() { case "$1" in packBed) echo "relax.maxTime=0.6 relax.maxTime: 0.5 at the checkpoint, 0.6 now" ;;
-                                placeSleeper) echo "fill.maxTime=0.06 fill.maxTime: 0.05 at the checkpoint, 0.06 now" ;;
-                                voidSleeper) echo "relax.maxTime=2.5 relax.maxTime: 2 at the checkpoint, 2.5 now" ;; esac; }
+# a time limit may be raised on resume (below), not lowered: lowering one is the change refused here
+changedSetting() { case "$1" in packBed) echo "relax.maxTime=0.4 relax.maxTime: 0.5 at the checkpoint, 0.4 now" ;;
+                                placeSleeper) echo "fill.maxTime=0.04 fill.maxTime: 0.05 at the checkpoint, 0.04 now" ;;
+                                voidSleeper) echo "relax.maxTime=1.5 relax.maxTime: 2 at the checkpoint, 1.5 now" ;; esac; }
 fresh() { rm -rf "$work/case" && cp -r "$work/pristine" "$work/case" && cd "$work/case" || exit 1; }
 sums() { cat "stages/$1/state.sums" 2>/dev/null; }
 
@@ -60,6 +64,24 @@ resumeAndCompare() {
   grep -v -E " on $threads threads?\$" <<<"$phases" && fail "$tool, $what: a resumed phase ran on another thread count than -threads $threads"
   [ "$(sums "$tool")" = "$reference" ] || fail "$tool, $what: the resumed stage differs from the uninterrupted one"
   [ ! -e "stages/.$tool.work" ] || fail "$tool, $what: the work folder is left after the resumed run"
+}
+
+# raisedLimit: placeSleeper's relaxation (0.015 s here) given 0.008 s fails (exit 2) and leaves its last
+# checkpoint within the phase; resumed with relax.maxTime raised to the reference's 0.5 s it goes on there
+# and ends bit-identical to the reference. Raising fill.maxTime is refused: the fill had ended at its limit.
+raisedLimit() {
+  fresh
+  expect 2 "relax: .*raise relax.maxTime" -- "${run[@]}" -set relax.maxTime=0.008
+  [ -f stages/.placeSleeper.work/latest ] || { fail "placeSleeper at its time limit left no checkpoint"; return; }
+  [ ! -e stages/placeSleeper ] || fail "placeSleeper at its time limit wrote its stage"
+  expect 1 "the fill phase ended at its time limit.*fill.maxTime is raised" -- "${run[@]}" -resume -set relax.maxTime=0.008 -set fill.maxTime=0.06
+  expect 1 "relax.maxTime: 0.008 at the checkpoint, 0.004 now.*not lowered" -- "${run[@]}" -resume -set relax.maxTime=0.004
+  "${run[@]}" -resume > "$work/log.raised" 2>&1 || { fail "the resume with a raised relax.maxTime failed: $(tail -5 "$work/log.raised")"; return; }
+  grep -q "^-resume: a raised time limit, .*relax.maxTime: 0.008 at the checkpoint, 0.5 now" "$work/log.raised" ||
+    fail "the resume does not log the raised limit"
+  grep -q "^relax: goes on from the checkpoint" "$work/log.raised" || fail "the resume with a raised limit did not go on within the relaxation"
+  [ "$(sums placeSleeper)" = "$reference" ] && echo "placeSleeper: failed at relax.maxTime = 0.008 s, resumed with 0.5 s: bit-identical to the reference" ||
+    fail "placeSleeper resumed with a raised limit differs from the run given that limit from the start"
 }
 
 # Under the sanitizers (Alltest's second pass) packBed and placeSleeper: every step of the chain's code
@@ -84,6 +106,7 @@ for tool in "${tools[@]}"; do
   written=$(grep -c '^checkpoint [0-9]*:' "$work/log.reference")
   echo "$tool: $written checkpoints in the uninterrupted run"
   [ "$written" -ge 6 ] || fail "$tool: only $written checkpoints in the uninterrupted run"
+  [ "$tool" = placeSleeper ] && raisedLimit
 
   fresh
   "${run[@]}" -set output.checkpointEvery=0 > "$work/log.none" 2>&1 || fail "$tool without checkpoints within phases failed"

@@ -4,6 +4,7 @@ bdem_add_gtest(unitCore LABEL unit
           core/ValidationTest.cpp core/ContactForcesTest.cpp core/PhaseTimingTest.cpp core/RotationTest.cpp core/DampingTest.cpp
   LIBS bdem::core)
 bdem_add_gtest(unitConfig LABEL unit SOURCES config/DictionaryTest.cpp LIBS bdem::config)
+bdem_add_gtest(unitTool LABEL unit SOURCES tool/ResumeDifferencesTest.cpp LIBS bdem::tool)
 bdem_add_gtest(unitCaseIo LABEL unit SOURCES caseio/CaseIoTest.cpp caseio/StateTablesTest.cpp LIBS bdem::caseio)
 bdem_add_gtest(unitGeometry LABEL unit SOURCES geometry/BedSectionTest.cpp geometry/SolidTest.cpp LIBS bdem::geometry)
 bdem_add_gtest(unitBallast LABEL unit SOURCES ballast/GradationTest.cpp ballast/SleeperTest.cpp ballast/LoadTestsTest.cpp

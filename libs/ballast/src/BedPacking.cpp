@@ -245,7 +245,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     const double columnTop = valueOf(values, "columnTop", checkpoints.resumeSource);
 
     // ---- rain -------------------------------------------------------------------------------------------
-    if (const auto start = chain.begin("rain"); start != PhaseChain::Start::Done) {
+    if (const auto start = chain.begin("rain", "rain.maxTime"); start != PhaseChain::Start::Done) {
         core::Simulation sim;
         sim.loadState(state);
         // not before the top of the column could have landed (free fall slowed by the local damping)
@@ -258,7 +258,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
 
     // ---- compaction with a temporary plate ------------------------------------------------------------------
     if (settings.compaction != CompactionControl::None) {
-        if (const auto start = chain.begin("compact"); start != PhaseChain::Start::Done) {
+        if (const auto start = chain.begin("compact", "compaction.maxTime"); start != PhaseChain::Start::Done) {
             core::Simulation sim;
             sim.loadState(state);
             const double plateArea =
@@ -305,7 +305,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     // From here on the bed may also be at rest by creep: a bed whose slopes creep slowly never reaches the
     // ratio (doc/engine.md, "Why the small beds reach the ratio")
     chain.setCreepCriterion(settings.relaxCreepSpeed, settings.relaxCreepWindow, settings.relaxCreepRatio);
-    if (const auto start = chain.begin("settle"); start != PhaseChain::Start::Done) {
+    if (const auto start = chain.begin("settle", "relax.maxTime"); start != PhaseChain::Start::Done) {
         core::Simulation bed;
         if (start == PhaseChain::Start::Fresh) {
             std::vector<double>& kept = values["keptTemplate"];
@@ -333,7 +333,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     // ---- unload: weight back to the real one -------------------------------------------------------------------
     // Gravity / densityScale on densityScale times the mass gives the real weight, so the contacts unload
     // elastically to the forces of the real bed while the clumps' long step still holds.
-    if (const auto start = chain.begin("unload"); start != PhaseChain::Start::Done) {
+    if (const auto start = chain.begin("unload", "relax.maxTime"); start != PhaseChain::Start::Done) {
         if (start == PhaseChain::Start::Fresh) state.settings.gravity = Vec3(0, 0, -settings.gravity / settings.densityScale);
         core::Simulation bed;
         bed.loadState(state);
@@ -350,7 +350,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
     }
 
     // ---- bonded clusters at the real density and gravity: the same forces, so a short check ----------------
-    if (const auto start = chain.begin("relax"); start != PhaseChain::Start::Done) {
+    if (const auto start = chain.begin("relax", "relax.maxTime"); start != PhaseChain::Start::Done) {
         if (start == PhaseChain::Start::Fresh) {
             state = clumpsToClusters(state, templates, keptTemplate, materials.ballast.density, materials.bond);
             state.settings.gravity = Vec3(0, 0, -settings.gravity);
@@ -363,9 +363,11 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
             values["breaksBeforeRelax"] = {static_cast<double>(clusters.bondBreaks().size())};
         }
         // the clusters start from the clumps' equilibrium, so only the ratio is waited for
-        chain.run(clusters, settings.relaxRatio, settings.relaxMaxTime, {}, {}, false);
+        // not at rest in its time limit: the stage fails below, and the phase is not recorded as done, so
+        // that a resume with a raised limit goes on within it from its last checkpoint
+        const bool atRest = chain.run(clusters, settings.relaxRatio, settings.relaxMaxTime, {}, {}, false).converged;
         state = clusters.saveState();
-        chain.end(state);
+        if (atRest) chain.end(state);
     }
     result.phases = chain.reports();
     const PhaseReport& relax = result.phases.back();
@@ -380,7 +382,7 @@ PackingResult packBed(const std::vector<ClusterTemplate>& templates, const geome
         throw NumericalError("relax: the unbalanced-force ratio is " + formatNumber(relax.finalRatio) + " after " +
                              formatNumber(relax.simulatedTime) + " s, above the target " +
                              formatNumber(settings.relaxRatio) + creep +
-                             "; raise relax.maxTime, relax.ratio or relax.creepSpeed in system/packBedDict");
+                             "; raise relax.maxTime (-resume then goes on from the last checkpoint), relax.ratio or relax.creepSpeed in system/packBedDict");
     }
     result.clusterTemplate = keptTemplate;
     result.state = state;

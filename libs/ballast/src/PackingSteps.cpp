@@ -227,11 +227,16 @@ PhaseChain::PhaseChain(const StageCheckpoints& checkpoints, PhaseControl control
     resuming_ = true;
 }
 
-PhaseChain::Start PhaseChain::begin(const std::string& name) {
+PhaseChain::Start PhaseChain::begin(const std::string& name, const std::string& limitKey) {
     const std::size_t index = names_.size();
     names_.push_back(name);
     if (index < reports_.size()) {
         reports_[index].name = name;
+        if (!reports_[index].converged && checkpoints_.raisedLimits.count(limitKey))
+            throw InputError("-resume: the " + name + " phase ended at its time limit before the checkpoint " +
+                             checkpoints_.resumeSource + ", and " + limitKey +
+                             " is raised now: with it the phase would have gone on. Resume with " + limitKey +
+                             " as it was, or start again with -overwrite");
         return Start::Done;
     }
     resuming_ = false;
@@ -444,7 +449,7 @@ RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParti
     auto breaksOf = [](const core::Simulation& sim) { return static_cast<double>(sim.bondBreaks().size()); };
 
     // the main phase, density-scaled when asked; the ledger is off while the masses are not the real ones
-    if (const auto begun = chain.begin("relax"); begun != PhaseChain::Start::Done) {
+    if (const auto begun = chain.begin("relax", "relax.maxTime"); begun != PhaseChain::Start::Done) {
         if (begun == PhaseChain::Start::Fresh) {
             state = start();
             std::vector<double>& form = values["relax.rigidForm"];
@@ -469,7 +474,19 @@ RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParti
             sim.setAutomaticTimeStep(safety);
             values["relax.breaksBefore"] = {breaksOf(sim)};
         }
-        chain.run(sim, ratio, maxTime, {}, readyOf(sim), waitForKineticDecay, !(stepFactor > 1.0));
+        const PhaseReport relaxed = chain.run(sim, ratio, maxTime, {}, readyOf(sim), waitForKineticDecay, !(stepFactor > 1.0));
+        if (!relaxed.converged) {
+            // At its time limit the relaxation has failed whatever the bonded phase would do (the outcome
+            // needs both at rest), so it ends here, not after hours of that phase, and the phase is not
+            // recorded as done: its last checkpoint is where a resume with a raised limit goes on.
+            RelaxOutcome failed;
+            failed.phases.assign(chain.reports().begin() + static_cast<std::ptrdiff_t>(first), chain.reports().end());
+            failed.bondsBroken = static_cast<std::size_t>(breaksOf(sim) - valueOf(values, "relax.breaksBefore", source));
+            for (const PhaseReport& p : failed.phases) failed.simulatedTime += p.simulatedTime;
+            failed.finalRatio = relaxed.finalRatio;
+            failed.state = sim.saveState();
+            return failed;
+        }
         values["relax.broken"] = {breaksOf(sim) - valueOf(values, "relax.breaksBefore", source)};
         sim.removeInertiaScaling();
         state = sim.saveState();
@@ -479,7 +496,7 @@ RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParti
     }
     // from a rigid equilibrium only the bonds take up their share: the motion is already down; after a
     // bonded relaxation this phase only confirms the ratio at the real masses
-    if (const auto begun = chain.begin("bonds"); begun != PhaseChain::Start::Done) {
+    if (const auto begun = chain.begin("bonds", "relax.maxTime"); begun != PhaseChain::Start::Done) {
         if (begun == PhaseChain::Start::Fresh && rigidParticles) {
             RigidForm form;
             for (double t : values["relax.rigidForm"]) form.clumpTemplate.push_back(static_cast<int>(t));
@@ -491,10 +508,10 @@ RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParti
             sim.setAutomaticTimeStep(safety);
             values["bonds.breaksBefore"] = {breaksOf(sim)};
         }
-        chain.run(sim, ratio, maxTime, {}, readyOf(sim), false);
+        const bool settled = chain.run(sim, ratio, maxTime, {}, readyOf(sim), false).converged;
         values["bonds.broken"] = {breaksOf(sim) - valueOf(values, "bonds.breaksBefore", source)};
         state = sim.saveState();
-        chain.end(state);
+        if (settled) chain.end(state); // else, as above: a resume with a raised limit goes on within it
     }
     RelaxOutcome out;
     out.phases.assign(chain.reports().begin() + static_cast<std::ptrdiff_t>(first), chain.reports().end());

@@ -112,7 +112,10 @@ public:
         Fresh,    ///< it starts now: set it up and run it
         Continue  ///< the checkpoint fell within it: state() is where it stood, set up already
     };
-    Start begin(const std::string& name);
+    /// Begin the next phase. `limitKey`: the dictionary key of its time limit ("relax.maxTime"); a phase
+    /// that had ended at that limit before the checkpoint is not skipped when the resume raised the key
+    /// (StageCheckpoints::raisedLimits): the run would not be the one the new limit gives, an InputError.
+    Start begin(const std::string& name, const std::string& limitKey = {});
     /// Resumed and no phase has started yet: state() is what the first phase not done starts or goes on from.
     bool resuming() const { return resuming_; }
     const core::State& state() const { return resumeState_; }

@@ -90,6 +90,13 @@ double SleeperRecord::baseLevel(const core::State& state) const {
     return low;
 }
 
+double SleeperRecord::fastestPointSpeed(const Vec3& centroid, const core::Quat& orientation, const Vec3& velocity,
+                                        const Vec3& spin) const {
+    double fastest = 0;
+    for (const Vec3& v : vertices) fastest = std::max(fastest, (velocity + spin.cross(current(v, centroid, orientation) - centroid)).norm());
+    return fastest;
+}
+
 namespace {
 std::vector<double> flatten(const std::vector<Vec3>& points) {
     std::vector<double> out;

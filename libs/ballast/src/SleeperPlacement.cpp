@@ -71,15 +71,6 @@ void requireRelaxSettings(const RelaxSettings& r) {
 }
 
 
-double sleeperReach(const SleeperRecord& sleeper) {
-    double reach = 0;
-    for (const Vec3& p : sleeper.vertices) reach = std::max(reach, (p - sleeper.centroidAtCreation).norm());
-    return reach;
-}
-
-/// No point of a rigid body within `reach` of its mass centre moves faster than this.
-double clumpPointSpeed(const Vec3& velocity, const Vec3& spin, double reach) { return velocity.norm() + spin.norm() * reach; }
-
 [[noreturn]] void failToRelax(const RelaxOutcome& outcome, const RelaxSettings& r, const std::string& dictionary) {
     const std::string creep = r.creepSpeed > 0 ? ", and the bed did not come to rest by creep either (relax.creepSpeed = " +
                                                      formatNumber(r.creepSpeed) + " m/s)"
@@ -89,11 +80,11 @@ double clumpPointSpeed(const Vec3& velocity, const Vec3& spin, double reach) { r
         throw NumericalError("relax: the unbalanced-force ratio is " + formatNumber(outcome.finalRatio) + " after " +
                              formatNumber(outcome.simulatedTime) + " s, below the target " + formatNumber(r.ratio) +
                              ", but the kinetic energy had not fallen to run.kineticDecay = " + formatNumber(r.kineticDecay) +
-                             " of its peak" + creep + "; raise relax.maxTime, run.kineticDecay or relax.creepSpeed in " +
+                             " of its peak" + creep + "; raise relax.maxTime (-resume then goes on from the last checkpoint), run.kineticDecay or relax.creepSpeed in " +
                              dictionary);
     throw NumericalError("relax: the unbalanced-force ratio is " + formatNumber(outcome.finalRatio) + " after " +
                          formatNumber(outcome.simulatedTime) + " s, above the target " + formatNumber(r.ratio) + creep +
-                         "; raise relax.maxTime, relax.ratio or relax.creepSpeed in " + dictionary);
+                         "; raise relax.maxTime (-resume then goes on from the last checkpoint), relax.ratio or relax.creepSpeed in " + dictionary);
 }
 
 /// Groups (particles) of the free spheres for which `hit` holds for any member.
@@ -409,7 +400,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     const double fallTime = std::sqrt(2.0 * (highest - design) / (engine.gravity.norm() * (1.0 - settings.fillDamping)));
     // the fill need not reach its ratio: it only has to be down and calm before it is trimmed
     core::State filled;
-    const PhaseChain::Start fillStart = chain.begin("fill");
+    const PhaseChain::Start fillStart = chain.begin("fill", "fill.maxTime");
     if (fillStart != PhaseChain::Start::Done) {
         if (fillStart == PhaseChain::Start::Continue) sim.loadState(chain.state());
         chain.run(sim, settings.fillRatio, settings.fillMaxTime + fallTime, {},
@@ -471,13 +462,14 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     // The bed's criteria weigh every particle alike, so one light sleeper can still rock when they hold
     // (the quick sleeper came out at 2.6 cm/s and 1.07 rad/s on two of its ten base bins). voidSleeper
     // holds it still, so without this the normal case alone started its load from a moving sleeper.
-    const double reach = sleeperReach(result.sleeper);
-    const int clump = result.sleeper.clump;
+    const SleeperRecord& sleeper = result.sleeper;
+    const int clump = sleeper.clump;
     BodyAtRest sleeperAtRest;
     if (settings.sleeperFree && settings.sleeperSpeed > 0)
         sleeperAtRest = {"sleeper",
                          [&](const core::Simulation& relaxing) {
-                             return clumpPointSpeed(relaxing.clumpVelocity(clump), relaxing.clumpAngularVelocity(clump), reach);
+                             return sleeper.fastestPointSpeed(relaxing.clumpPosition(clump), relaxing.clumpOrientation(clump),
+                                                              relaxing.clumpVelocity(clump), relaxing.clumpAngularVelocity(clump));
                          },
                          settings.sleeperSpeed};
     const RelaxOutcome relaxed =
@@ -486,7 +478,8 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
     result.massAdded = valueOf(values, "fill.keptMass", source);
     result.phases = chain.reports();
     result.bondsBrokenWhileRelaxing = relaxed.bondsBroken;
-    result.sleeperSpeed = clumpPointSpeed(relaxed.state.clumpVelocity[clump], relaxed.state.clumpSpin[clump], reach);
+    result.sleeperSpeed = sleeper.fastestPointSpeed(relaxed.state.clumpPosition[clump], relaxed.state.clumpOrientation[clump],
+                                                    relaxed.state.clumpVelocity[clump], relaxed.state.clumpSpin[clump]);
     if (!relaxed.converged) {
         if (sleeperAtRest && !(result.sleeperSpeed < settings.sleeperSpeed)) {
             const std::string bedState = relaxed.finalRatio < r.ratio ? "the bed met its ratio"
@@ -494,7 +487,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
                                                                        ", above its target " + formatNumber(r.ratio) + " too";
             throw NumericalError("relax: the sleeper still moves at " + formatNumber(result.sleeperSpeed) + " m/s (its fastest point) after " +
                                  formatNumber(relaxed.simulatedTime) + " s, not below relax.sleeperSpeed = " +
-                                 formatNumber(settings.sleeperSpeed) + " m/s (" + bedState + "); raise relax.maxTime or relax.sleeperSpeed in "
+                                 formatNumber(settings.sleeperSpeed) + " m/s (" + bedState + "); raise relax.maxTime (-resume then goes on from the last checkpoint) or relax.sleeperSpeed in "
                                  "system/placeSleeperDict");
         }
         failToRelax(relaxed, settings.relax, "system/placeSleeperDict");
@@ -651,7 +644,7 @@ VoidResult voidSleeper(const core::State& placed, const SleeperRecord& sleeper, 
         removed = static_cast<std::size_t>(valueOf(values, "void.pending", source));
         for (int pass = 1; pass <= result.passes; ++pass)
             for (const char* phase : {"relax", "bonds"})
-                if (chain.begin(phase) != PhaseChain::Start::Done)
+                if (chain.begin(phase, "relax.maxTime") != PhaseChain::Start::Done)
                     throw InputError(source + ": the checkpoint's record says " + std::to_string(result.passes) +
                                      " passes ended but not their phases; start again with -overwrite");
         state = chain.state();

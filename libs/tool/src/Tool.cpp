@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <chrono>
 #include <cstdlib>
@@ -106,7 +107,21 @@ std::string Context::runIdentity() const {
     return out;
 }
 
-std::string resumeMismatch(const std::string& recorded, const std::string& current) {
+namespace {
+bool isTimeLimit(const std::string& key) {
+    const std::string suffix = ".maxTime";
+    return key.size() > suffix.size() && key.compare(key.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// The value as a number, or NaN when it is none.
+double numberOrNaN(const std::string& value) {
+    char* end = nullptr;
+    const double number = std::strtod(value.c_str(), &end);
+    return end != value.c_str() && *end == '\0' ? number : std::numeric_limits<double>::quiet_NaN();
+}
+} // namespace
+
+ResumeDifferences resumeDifferences(const std::string& recorded, const std::string& current) {
     auto split = [](const std::string& text) {
         std::map<std::string, std::string> lines;
         std::istringstream in(text);
@@ -117,15 +132,32 @@ std::string resumeMismatch(const std::string& recorded, const std::string& curre
         }
         return lines;
     };
+    ResumeDifferences out;
     const auto then = split(recorded), now = split(current);
     for (const auto& [what, value] : now) {
         const auto it = then.find(what);
-        if (it == then.end()) return what + ": not recorded at the checkpoint, " + value + " now";
-        if (it->second != value) return what + ": " + it->second + " at the checkpoint, " + value + " now";
+        if (it == then.end()) {
+            out.refused = what + ": not recorded at the checkpoint, " + value + " now";
+            return out;
+        }
+        if (it->second == value) continue;
+        // "FILE KEY": the key is what follows the last space
+        const std::string key = what.substr(what.rfind(' ') + 1);
+        const std::string said = what + ": " + it->second + " at the checkpoint, " + value + " now";
+        if (isTimeLimit(key) && numberOrNaN(value) > numberOrNaN(it->second)) {
+            out.raisedLimits.insert(key);
+            out.raisedSaid.push_back(said);
+            continue;
+        }
+        out.refused = said + (isTimeLimit(key) ? " (a time limit may be raised on resume, not lowered)" : "");
+        return out;
     }
     for (const auto& [what, value] : then)
-        if (!now.count(what)) return what + ": " + value + " at the checkpoint, absent now";
-    return {};
+        if (!now.count(what)) {
+            out.refused = what + ": " + value + " at the checkpoint, absent now";
+            return out;
+        }
+    return out;
 }
 
 namespace {

@@ -4,6 +4,7 @@
 #include "PackingSteps.h"
 #include "SceneHelpers.h"
 #include "TempDir.h"
+#include "bdem/base/Error.h"
 #include "bdem/base/Log.h"
 
 #include <gtest/gtest.h>
@@ -165,10 +166,85 @@ TEST(RelaxBedAtRest, BothPhasesWaitForTheWatchedBody) {
     EXPECT_GE(gated.phases[0].simulatedTime, gate);
     EXPECT_LT(gated.phases[0].simulatedTime, gate + 0.2 * gate);
 
-    // a body that never comes to rest holds each phase to its time limit
+    // a body that never comes to rest holds the first phase to its time limit, and the relaxation ends
+    // there: the bonded phase could not make it a success
     const RelaxOutcome never = relax({"body", [](const core::Simulation&) { return 1.0; }, 0.5});
     EXPECT_FALSE(never.converged);
-    for (const PhaseReport& p : never.phases) EXPECT_GE(p.simulatedTime, 0.2 - 1e-9) << p.name;
+    ASSERT_EQ(never.phases.size(), 1u);
+    EXPECT_GE(never.phases[0].simulatedTime, 0.2 - 1e-9);
+}
+
+namespace {
+/// Keeps the latest checkpoint, as a tool's work folder does.
+struct LatestCheckpoint : StageCheckpointSink {
+    core::State state;
+    CheckpointRecord record;
+    int count = 0;
+    void checkpoint(int n, const core::State& s, const CheckpointRecord& r) override {
+        count = n;
+        state = s;
+        record = r;
+    }
+    StageCheckpoints resumingFrom(std::set<std::string> raised) const {
+        StageCheckpoints from;
+        from.resumeState = &state;
+        from.resumeRecord = &record;
+        from.resumeSource = "the test's checkpoint";
+        from.raisedLimits = std::move(raised);
+        return from;
+    }
+};
+} // namespace
+
+// A relaxation that failed at its time limit leaves its last checkpoint inside the phase; resumed with a
+// raised limit it goes on there and ends as a run given that limit from the start does
+TEST(RelaxBedAtRest, ARaisedLimitGoesOnFromTheFailedRunsLastCheckpoint) {
+    const core::State row = restingRow(false).saveState();
+    PhaseControl control = creepControl(0.0, 0.01, 0.05);
+    control.checkpointEvery = 1;
+    const double gate = 0.05; // the watched body comes to rest here
+    const BodyAtRest body{"body", [&](const core::Simulation& sim) { return gate - sim.time(); }, 0.0};
+    auto relax = [&](const StageCheckpoints& checkpoints, double maxTime) {
+        PhaseChain chain(checkpoints, control);
+        return relaxBed([&row] { return row; }, false, 0.2, 0.05, maxTime, 1.0, false, chain, body);
+    };
+    const RelaxOutcome whole = relax(StageCheckpoints{}, 0.2);
+    ASSERT_TRUE(whole.converged);
+
+    LatestCheckpoint latest;
+    StageCheckpoints first;
+    first.sink = &latest;
+    const RelaxOutcome failed = relax(first, 0.5 * gate);
+    ASSERT_FALSE(failed.converged);
+    ASSERT_GT(latest.count, 0);
+    ASSERT_FALSE(latest.record.at("chain.within").empty()) << "the failed phase's last checkpoint must lie within it";
+
+    const LatestCheckpoint kept = latest;
+    const RelaxOutcome resumed = relax(kept.resumingFrom({"relax.maxTime"}), 0.2);
+    ASSERT_TRUE(resumed.converged);
+    ASSERT_EQ(resumed.phases.size(), whole.phases.size());
+    for (std::size_t k = 0; k < whole.phases.size(); ++k) EXPECT_EQ(resumed.phases[k].steps, whole.phases[k].steps) << k;
+    EXPECT_EQ(resumed.state.position, whole.state.position);
+}
+
+// A phase that ended at its time limit before the checkpoint (a fill goes on after it) would have gone on
+// under a raised limit: it is not skipped then, whatever other limit is raised
+TEST(PhaseChainResume, APhaseDoneAtItsLimitRefusesThatLimitRaised) {
+    LatestCheckpoint latest;
+    StageCheckpoints first;
+    first.sink = &latest;
+    {
+        PhaseChain chain(first, creepControl(0.0, 0.01, 0.05));
+        ASSERT_EQ(chain.begin("fill", "fill.maxTime"), PhaseChain::Start::Fresh);
+        core::Simulation sim = restingRow(true);
+        ASSERT_FALSE(chain.run(sim, kUnreachableRatio, 0.01).converged);
+        chain.end(sim.saveState());
+    }
+    const LatestCheckpoint kept = latest;
+    EXPECT_THROW(PhaseChain(kept.resumingFrom({"fill.maxTime"}), PhaseControl{}).begin("fill", "fill.maxTime"), InputError);
+    EXPECT_EQ(PhaseChain(kept.resumingFrom({"relax.maxTime"}), PhaseControl{}).begin("fill", "fill.maxTime"),
+              PhaseChain::Start::Done);
+    EXPECT_EQ(PhaseChain(kept.resumingFrom({}), PhaseControl{}).begin("fill", "fill.maxTime"), PhaseChain::Start::Done);
 }
 
 // a phase that has met the bed's criteria and waits on another condition says so in its progress lines

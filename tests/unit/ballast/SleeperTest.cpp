@@ -103,6 +103,45 @@ TEST(Sleeper, TheRecordFollowsTheClump) {
     EXPECT_THROW(loadSleeper({}, "stages/packBed"), InputError);
 }
 
+TEST(Sleeper, TheFastestPointSpeedIsTheSolidsExactly) {
+    PlacedSleeper placed = placeProfile(SleeperProfile{}, Vec3(0, 0.3, 0.35));
+    core::State& s = placed.state;
+    s.clumpOrientation[0] = core::Quat(Eigen::AngleAxisd(0.3, Vec3(0.2, 1, 0.5).normalized()));
+    const SleeperRecord& sleeper = placed.record;
+    const geometry::Solid solid = sleeper.solid(s);
+    const Vec3 centre = s.clumpPosition[0];
+    auto fastest = [&](const Vec3& v, const Vec3& w) { return sleeper.fastestPointSpeed(centre, s.clumpOrientation[0], v, w); };
+
+    // a translation moves every point alike
+    EXPECT_NEAR(fastest(Vec3(0, 0, -0.002), Vec3::Zero()), 0.002, 1e-15);
+
+    // sinking and spinning about an oblique axis: the points of the solid, sampled on a grid, never move
+    // faster, and the grid's fastest falls short only by the spin times how far it stays from the corners
+    const Vec3 v(0.0005, 0, -0.002), w(0.003, -0.008, 0.005);
+    const double spacing = 0.02;
+    double sampled = 0;
+    const Vec3 lo = solid.lower(), hi = solid.upper();
+    for (double x = lo.x(); x <= hi.x(); x += spacing)
+        for (double y = lo.y(); y <= hi.y(); y += spacing)
+            for (double z = lo.z(); z <= hi.z(); z += spacing) {
+                const Vec3 p(x, y, z);
+                if (solid.contains(p)) sampled = std::max(sampled, (v + w.cross(p - centre)).norm());
+            }
+    const double exact = fastest(v, w);
+    EXPECT_LE(sampled, exact + 1e-15);
+    EXPECT_GE(sampled, exact - w.norm() * spacing * std::sqrt(3.0));
+
+    // a roll about the long axis moves the section's corners, not the ends 1.3 m away: the bound
+    // |v| + |w| r with r the farthest vertex is far above it
+    const Vec3 longAxis = s.clumpOrientation[0] * Vec3::UnitX();
+    double reach = 0;
+    for (const Vec3& p : solid.vertices()) reach = std::max(reach, (p - centre).norm());
+    const double roll = fastest(Vec3::Zero(), 0.005 * longAxis);
+    EXPECT_GT(reach, 1.2);
+    EXPECT_LT(roll, 0.005 * 0.3);
+    EXPECT_GT(roll, 0.005 * 0.1);
+}
+
 TEST(Sleeper, NamedCasesRemoveTheirLengthsUnderTheSleeper) {
     const PlacedSleeper placed = placeProfile(SleeperProfile{}, Vec3(0, 0.3, 0.35));
     const struct {

@@ -62,6 +62,10 @@ struct SleeperRecord {
     std::vector<Vec3> currentFasteners(const core::State& state) const;
     /// Lowest point of the solid now.
     double baseLevel(const core::State& state) const;
+    /// The speed of the solid's fastest point with the clump at `centroid` and `orientation`, moving at
+    /// `velocity` and spinning at `spin`. Exact: a rigid body's point speed |v + w x r| is convex in the
+    /// point, so over the solid it peaks at one of its vertices.
+    double fastestPointSpeed(const Vec3& centroid, const core::Quat& orientation, const Vec3& velocity, const Vec3& spin) const;
 };
 
 void storeSleeper(const SleeperRecord& record, std::map<std::string, std::vector<double>>& numbers);

@@ -7,6 +7,7 @@
 #include "bdem/core/State.h"
 
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,9 @@ struct StageCheckpoints {
     const core::State* resumeState = nullptr;   ///< with resumeRecord: the checkpoint to go on from
     const CheckpointRecord* resumeRecord = nullptr;
     std::string resumeSource;                   ///< where it was read, for errors
+    /// The time limits (keys such as "relax.maxTime") raised since the checkpoint: a phase done before it
+    /// that ended at such a limit would have gone on (PhaseChain::begin refuses to skip it).
+    std::set<std::string> raisedLimits;
 };
 
 } // namespace bdem::ballast

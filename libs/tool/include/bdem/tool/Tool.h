@@ -12,6 +12,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -77,9 +78,19 @@ private:
     caseio::StageInfo info_;
 };
 
-/// The first line that differs between the identity a checkpoint recorded and the current one, said for
-/// a user ("system/runCyclicDict load.frequency: 20 at the checkpoint, 50 now"); empty when they agree.
-std::string resumeMismatch(const std::string& recorded, const std::string& current);
+/// How the identity a checkpoint recorded differs from the current one.
+struct ResumeDifferences {
+    /// The first difference that forbids the resume, said for a user ("system/runCyclicDict
+    /// load.frequency: 20 at the checkpoint, 50 now"); empty when there is none.
+    std::string refused;
+    /// Time limits (keys ending in ".maxTime", named without their file) that were raised: a limit only
+    /// decides when a phase that has not met its criterion gives up, so the steps before it stay the same.
+    /// A lowered limit is refused: a phase done before the checkpoint might have ended earlier.
+    std::set<std::string> raisedLimits;
+    /// The raised limits as the log says them ("system/placeSleeperDict relax.maxTime: 2 at the checkpoint, 3 now").
+    std::vector<std::string> raisedSaid;
+};
+ResumeDifferences resumeDifferences(const std::string& recorded, const std::string& current);
 
 /// Run a tool: parse the command line, print the banner, read the dictionaries, call `job`, map its
 /// exceptions to exit codes. Returns the exit code for main.
