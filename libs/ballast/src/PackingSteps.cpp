@@ -76,6 +76,15 @@ std::string phaseDetails(core::Simulation& sim, double ratio, const PhaseConditi
 
 } // namespace
 
+std::string creepOutlook(double previous, double current, double limit, double window) {
+    if (!(std::abs(current) >= limit) || !std::isfinite(previous) || previous == 0) return {};
+    const double fall = std::abs(current) / std::abs(previous);
+    if (!(fall < 1)) return "; not falling since the window before";
+    const double windows = std::ceil(std::log(limit / std::abs(current)) / std::log(fall));
+    return "; falling as from the window before (to " + formatNumber(fall) + " of it), below the limit in about " +
+           formatNumber(windows) + " more windows (" + formatNumber(windows * window) + " s)";
+}
+
 PhaseReport runPhase(core::Simulation& sim, const std::string& name, double ratioTarget, double maxTime,
                      const PhaseControl& settings, const std::function<void()>& everyCheck,
                      const PhaseCondition& ready, bool waitForKineticDecay) {
@@ -113,6 +122,7 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
         bool creepCalm = false;
         if (watchCreep && sim.time() - windowStart >= settings.creepWindow * settings.creepTimeScale) {
             const double height = sim.freeMassCentre().z();
+            const double creepBefore = report.creepSpeed; // NaN in the first window after a start or a resume
             report.creepSpeed = (windowHeight - height) / (sim.time() - windowStart) * settings.creepTimeScale;
             const bool calmWindow = std::abs(report.creepSpeed) < settings.creepSpeed && ratio < settings.creepRatio;
             calmWindows = calmWindow ? calmWindows + 1 : 0;
@@ -122,6 +132,7 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
                                  formatNumber(report.creepSpeed) + " m/s (at rest below " + formatNumber(settings.creepSpeed) +
                                  "), ratio " + formatNumber(ratio) + " (below " + formatNumber(settings.creepRatio) + "), " +
                                  std::to_string(calmWindows) + " of " + std::to_string(settings.creepWindows) + " calm windows" +
+                                 creepOutlook(creepBefore, report.creepSpeed, settings.creepSpeed, sim.time() - windowStart) +
                                  (settings.creepTimeScale != 1.0 ? "; the speed at the real masses, " + formatNumber(settings.creepTimeScale) +
                                                                        " times the simulated one"
                                                                  : std::string()));

@@ -89,6 +89,11 @@ struct PhaseCondition {
     explicit operator bool() const { return static_cast<bool>(holds); }
 };
 
+/// For the log of a creep window: when the creep would fall below `limit` if it kept falling as it did
+/// from the window before (`previous`, NaN: none) to this one, in windows of `window` seconds; empty
+/// when this window is below the limit or there is no window before to compare with.
+std::string creepOutlook(double previous, double current, double limit, double window);
+
 /// Step until the particle ratio is below ratioTarget (checked every checkInterval steps), or the bed
 /// creeps slower than control.creepSpeed where that is set, or maxTime passes. `ready` must also hold for the phase to end (the ratio alone can be small while particles
 /// still fall or before a plate has arrived); with waitForKineticDecay the kinetic energy must also have

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -143,6 +144,20 @@ TEST(PhaseCreepCriterion, AResumedPhaseEndsAtTheSameStepAsTheUnbrokenOne) {
     EXPECT_EQ(again.steps, whole.steps);
     EXPECT_EQ(again.creepSpeed, whole.creepSpeed);
     EXPECT_EQ(second.positions(), first.positions());
+}
+
+// A long relaxation's log says, window by window, whether the creep is on its way to the limit
+TEST(PhaseCreepCriterion, TheWindowLogSaysWhenTheFallWouldReachTheLimit) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_EQ(creepOutlook(nan, 7e-4, 3e-4, 0.05), "") << "no window before to compare with";
+    EXPECT_EQ(creepOutlook(8e-4, 2e-4, 3e-4, 0.05), "") << "already below the limit";
+    EXPECT_NE(creepOutlook(7.1e-4, 7.2e-4, 3e-4, 0.05).find("not falling"), std::string::npos);
+    // 8e-4 falling to 0.8 of itself a window: 3.3e-4 after 4 more, 2.6e-4 after 5
+    const std::string falling = creepOutlook(1e-3, 8e-4, 3e-4, 0.05);
+    EXPECT_NE(falling.find("to 0.8 of it"), std::string::npos) << falling;
+    EXPECT_NE(falling.find("about 5 more windows (0.25 s)"), std::string::npos) << falling;
+    // a bed rising back (negative creep) is judged by its size
+    EXPECT_NE(creepOutlook(-1e-3, -8e-4, 3e-4, 0.05).find("about 5 more windows"), std::string::npos);
 }
 
 // placeSleeper's light sleeper could still rock when the bed's criteria held: relaxBed's `atRest` must
