@@ -81,8 +81,11 @@ std::string creepOutlook(double previous, double current, double limit, double w
     const double fall = std::abs(current) / std::abs(previous);
     if (!(fall < 1)) return "; not falling since the window before";
     const double windows = std::ceil(std::log(limit / std::abs(current)) / std::log(fall));
-    return "; falling as from the window before (to " + formatNumber(fall) + " of it), below the limit in about " +
-           formatNumber(windows) + " more windows (" + formatNumber(windows * window) + " s)";
+    // a forecast from two windows: two digits say all it knows
+    char text[160];
+    std::snprintf(text, sizeof text, "; falling as from the window before (to %.2g of it), below the limit in about %.0f more windows (%.2g s)",
+                  fall, windows, windows * window);
+    return text;
 }
 
 PhaseReport runPhase(core::Simulation& sim, const std::string& name, double ratioTarget, double maxTime,
