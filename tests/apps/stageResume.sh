@@ -106,7 +106,9 @@ for tool in "${tools[@]}"; do
   written=$(grep -c '^checkpoint [0-9]*:' "$work/log.reference")
   echo "$tool: $written checkpoints in the uninterrupted run"
   [ "$written" -ge 6 ] || fail "$tool: only $written checkpoints in the uninterrupted run"
-  [ "$tool" = placeSleeper ] && raisedLimit
+  # not under the sanitizers: its C++ paths (the chain's refusal, the relaxation's end at its limit and its
+  # resume) run there in the unit tests, at a small part of this block's cost under them
+  [ "$tool" = placeSleeper ] && [ "${BDEM_UNDER_SANITIZERS:-0}" != 1 ] && raisedLimit
 
   fresh
   "${run[@]}" -set output.checkpointEvery=0 > "$work/log.none" 2>&1 || fail "$tool without checkpoints within phases failed"
