@@ -67,14 +67,24 @@ std::string formatDuration(double seconds) {
 }
 
 Progress::Progress(std::string stage, double total, double interval, double alreadyDone)
-    : stage_(std::move(stage)), total_(total), alreadyDone_(alreadyDone), interval_(interval) {}
+    : stage_(std::move(stage)), total_(total), alreadyDone_(alreadyDone), interval_(interval),
+      window_(std::max(60.0, 12.0 * interval)) {
+    // a resumed run's speed starts from what it found done, at its own start
+    samples_.push_back({0.0, alreadyDone});
+}
 
 void Progress::update(double done, const std::string& details, bool force) {
-    const double now = clock_.seconds();
+    updateAt(clock_.seconds(), done, details, force);
+}
+
+void Progress::updateAt(double now, double done, const std::string& details, bool force) {
     if (!force && now - lastPrint_ < interval_) return;
     lastPrint_ = now;
+    while (samples_.size() > 1 && samples_[1].time <= now - window_) samples_.pop_front();
+    const Sample start = samples_.front();
+    samples_.push_back({now, done});
     char head[160];
-    const double rate = now > 0 ? (done - alreadyDone_) / now : 0.0;
+    const double rate = now > start.time ? (done - start.done) / (now - start.time) : 0.0;
     if (total_ > 0) {
         const double eta = rate > 0 ? (total_ - done) / rate : INFINITY;
         // whole units as such, a part as two decimals: 0.6 of a cycle is not "1/2"

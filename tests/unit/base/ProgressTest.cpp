@@ -1,4 +1,5 @@
-// Progress lines: a part of a unit is shown as a part (0.6 of a cycle is not "1/2"), with an ETA.
+// Progress lines: a part of a unit is shown as a part (0.6 of a cycle is not "1/2"), with an ETA from the
+// last window's pace.
 #include "TempDir.h"
 
 #include "bdem/base/Log.h"
@@ -61,4 +62,48 @@ TEST(Progress, AResumedRunCountsOnlyItsOwnWorkInItsSpeed) {
         progress.update(900, "", true);
     });
     EXPECT_NE(log.find("relax  900/1000 (90%)  0 /s  ETA ?"), std::string::npos) << log;
+}
+
+TEST(Progress, TheSpeedIsTheLastWindowsSoARunStoppedForAnHourShowsItsPaceAgain) {
+    const std::string log = logOf("bdemProgressWindow", [] {
+        Progress progress("relax", 1e6, 5.0);
+        ASSERT_DOUBLE_EQ(progress.speedWindow(), 60.0);
+        double done = 0;
+        double now = 0;
+        // 100 steps/s for five minutes, a line every 5 s
+        for (int line = 0; line < 60; ++line) progress.updateAt(now += 5, done += 500, "before the stop");
+        // stopped for an hour: no steps, no lines
+        now += 3600;
+        progress.updateAt(now += 5, done += 500, "the first line after the stop");
+        // then 100 steps/s again for two windows
+        for (int line = 0; line < 24; ++line) progress.updateAt(now += 5, done += 500, "after the stop");
+    });
+    // the whole run's average would read about 100 * 725 / 4325 = 16.8 /s at the end
+    EXPECT_NE(log.find("  100 /s  ETA 2 h "), std::string::npos) << "before the stop: " << log;
+    const std::size_t afterStop = log.find("the first line after the stop");
+    ASSERT_NE(afterStop, std::string::npos) << log;
+    const std::size_t lineStart = log.rfind('\n', afterStop);
+    EXPECT_EQ(log.substr(lineStart, afterStop - lineStart).find(" 100 /s"), std::string::npos)
+        << "the line right after the stop counts the stop: " << log;
+    const std::size_t last = log.rfind("after the stop");
+    ASSERT_NE(last, std::string::npos) << log;
+    const std::size_t lastStart = log.rfind('\n', last);
+    EXPECT_NE(log.substr(lastStart, last - lastStart).find("  100 /s  ETA 2 h "), std::string::npos)
+        << "a window after the stop the speed and ETA are the present pace's again: " << log;
+}
+
+TEST(Progress, ASlowerPaceShowsWithinAWindow) {
+    const std::string log = logOf("bdemProgressSlower", [] {
+        Progress progress("cycles", 100, 10.0);
+        ASSERT_DOUBLE_EQ(progress.speedWindow(), 120.0);
+        double done = 0;
+        double now = 0;
+        for (int line = 0; line < 30; ++line) progress.updateAt(now += 10, done += 0.2, "fast");
+        for (int line = 0; line < 13; ++line) progress.updateAt(now += 10, done += 0.05, "slow");
+    });
+    const std::size_t last = log.rfind("slow");
+    ASSERT_NE(last, std::string::npos) << log;
+    const std::size_t lastStart = log.rfind('\n', last);
+    EXPECT_NE(log.substr(lastStart, last - lastStart).find("  0.005 /s"), std::string::npos)
+        << "the last line's speed is the slow pace's: " << log;
 }

@@ -1,9 +1,12 @@
 #pragma once
 // Progress lines for long runs, printed at a steady wall-clock interval rather than every N steps, so a
-// slow machine does not flood the log and a fast one does not go silent.
+// slow machine does not flood the log and a fast one does not go silent. The speed and ETA are those of
+// the last minute or so, not of the whole run: a run that was stopped for an hour (SIGSTOP, a suspended
+// machine) or slowed by a neighbour shows its present pace again a window later.
 
 #include "bdem/base/Log.h"
 
+#include <deque>
 #include <string>
 
 namespace bdem {
@@ -19,6 +22,8 @@ public:
     /// Report that `done` units are complete; prints a line when the interval has passed or `force`.
     /// `details` is appended (e.g. "t = 0.12 s  Ek = 3.1 J  ratio = 0.02").
     void update(double done, const std::string& details, bool force = false);
+    /// As `update`, at the clock reading `now` (seconds since construction): what the tests drive.
+    void updateAt(double now, double done, const std::string& details, bool force = false);
     /// A work bound that is re-estimated as the run goes (a phase capped in simulated time, whose step
     /// shrinks as contacts form) and that the run may stop short of: the line then reads "of at most
     /// N", and its ETA is the time to that bound.
@@ -27,6 +32,8 @@ public:
         bound_ = true;
     }
     double elapsed() const { return clock_.seconds(); }
+    /// The span of wall time the speed is measured over: 12 print intervals, at least a minute.
+    double speedWindow() const { return window_; }
 
 private:
     std::string stage_;
@@ -34,7 +41,14 @@ private:
     bool bound_ = false;
     double alreadyDone_;
     double interval_;
+    double window_;
     double lastPrint_ = -1e300;
+    struct Sample {
+        double time;
+        double done;
+    };
+    /// the printed lines' (time, done) within the window, and the newest one before it as its start
+    std::deque<Sample> samples_;
     Stopwatch clock_;
 };
 
