@@ -26,6 +26,13 @@ std::string logOf(const char* name, Write write) {
     text << in.rdbuf();
     return text.str();
 }
+/// The last line of `log` whose details are `details`, up to them (empty if there is none).
+std::string lastLineWith(const std::string& log, const std::string& details) {
+    const std::size_t at = log.rfind(details);
+    if (at == std::string::npos) return {};
+    const std::size_t start = log.rfind('\n', at);
+    return log.substr(start == std::string::npos ? 0 : start + 1, at - (start == std::string::npos ? 0 : start + 1));
+}
 } // namespace
 
 TEST(Progress, APartOfAUnitIsShownAsAPartAndWholeUnitsAsWhole) {
@@ -80,15 +87,10 @@ TEST(Progress, TheSpeedIsTheLastWindowsSoARunStoppedForAnHourShowsItsPaceAgain) 
     });
     // the whole run's average would read about 100 * 725 / 4325 = 16.8 /s at the end
     EXPECT_NE(log.find("  100 /s  ETA 2 h "), std::string::npos) << "before the stop: " << log;
-    const std::size_t afterStop = log.find("the first line after the stop");
-    ASSERT_NE(afterStop, std::string::npos) << log;
-    const std::size_t lineStart = log.rfind('\n', afterStop);
-    EXPECT_EQ(log.substr(lineStart, afterStop - lineStart).find(" 100 /s"), std::string::npos)
-        << "the line right after the stop counts the stop: " << log;
-    const std::size_t last = log.rfind("after the stop");
-    ASSERT_NE(last, std::string::npos) << log;
-    const std::size_t lastStart = log.rfind('\n', last);
-    EXPECT_NE(log.substr(lastStart, last - lastStart).find("  100 /s  ETA 2 h "), std::string::npos)
+    const std::string firstAfterStop = lastLineWith(log, "the first line after the stop");
+    ASSERT_FALSE(firstAfterStop.empty()) << log;
+    EXPECT_EQ(firstAfterStop.find(" 100 /s"), std::string::npos) << "the line right after the stop counts the stop: " << log;
+    EXPECT_NE(lastLineWith(log, "after the stop").find("  100 /s  ETA 2 h "), std::string::npos)
         << "a window after the stop the speed and ETA are the present pace's again: " << log;
 }
 
@@ -101,9 +103,6 @@ TEST(Progress, ASlowerPaceShowsWithinAWindow) {
         for (int line = 0; line < 30; ++line) progress.updateAt(now += 10, done += 0.2, "fast");
         for (int line = 0; line < 13; ++line) progress.updateAt(now += 10, done += 0.05, "slow");
     });
-    const std::size_t last = log.rfind("slow");
-    ASSERT_NE(last, std::string::npos) << log;
-    const std::size_t lastStart = log.rfind('\n', last);
-    EXPECT_NE(log.substr(lastStart, last - lastStart).find("  0.005 /s"), std::string::npos)
+    EXPECT_NE(lastLineWith(log, "slow").find("  0.005 /s"), std::string::npos)
         << "the last line's speed is the slow pace's: " << log;
 }
