@@ -60,9 +60,13 @@ Result rotatePair(const Vec3& axis) {
         sim.setSphereVelocity(b, vb, chordSpin);
         sim.step(1);
     }
-    // one step at rest, so the stored shear belongs to the final contact plane
+    // one step at rest, so the stored shear belongs to the final contact plane; with the spins free for
+    // it, as a pair held in every degree of freedom at rest keeps its stored spring as it was
+    // (tests/physics/HeldAtRestTest.cpp)
     sim.setSphereVelocity(a, Vec3::Zero(), Vec3::Zero());
     sim.setSphereVelocity(b, Vec3::Zero(), Vec3::Zero());
+    sim.setSphereDofs(a, core::FixTranslation);
+    sim.setSphereDofs(b, core::FixTranslation);
     sim.step(1);
     sim.pairShearForce(a, b, out.after);
     out.normalAfter = (sim.positions()[b] - sim.positions()[a]).normalized();

@@ -255,6 +255,7 @@ void Simulation::buildNeighbours() {
     buildMirrorPairs(forEachNear, rMax);
     computePeriodicShifts(st_.position);
     buildWallCandidates();
+    classifyFrozenSpheres();
     balanceWork();
     st_.positionAtBuild = st_.position;
     for (Wall& wall : st_.walls) wall.displacementSinceBuild = Vec3::Zero();
@@ -364,10 +365,58 @@ void Simulation::balanceWork() {
             while (next < threads && running >= total * next / threads) out[next++] = s + 1;
         }
     };
+    // a frozen sphere costs a look at its flag: weighed as its pairs, its rows would leave one thread
+    // with the moving part of a held bed and the other idle
+    const auto frozen = [&](std::size_t s) { return !frozen_.empty() && frozen_[s]; };
     split(forceSplit_, [&](std::size_t s) {
+        if (frozen(s)) return 0.05;
         return 1.0 + (st_.pairStart[s + 1] - st_.pairStart[s]) + 1.5 * (st_.wallStart[s + 1] - st_.wallStart[s]);
     });
-    split(gatherSplit_, [&](std::size_t s) { return 2.0 + 0.5 * (revStart_[s + 1] - revStart_[s]); });
+    split(gatherSplit_, [&](std::size_t s) { return frozen(s) ? 0.05 : 2.0 + 0.5 * (revStart_[s + 1] - revStart_[s]); });
+}
+
+void Simulation::classifyFrozenSpheres() {
+    forgetFrozenSpheres();
+    // under -parallel each process steps its own block with ghosts; the skip is not worth a protocol there
+    if (!heldAtRestSkipped_ || dist_) return;
+    const std::size_t n = st_.radius.size();
+    std::vector<std::uint8_t> still(n, 0);
+    bool any = false;
+    for (std::size_t s = 0; s < n; ++s) {
+        still[s] = heldAtRest(st_, s);
+        any = any || still[s];
+    }
+    if (!any) return;
+    // a sphere with a mirror image near it meets that image's moving partners
+    for (std::size_t k = 0; k < st_.mirrorI.size(); ++k) still[st_.mirrorI[k]] = still[st_.mirrorJ[k]] = 0;
+    // frozen: still, no wall near it, every partner of its row still, and in no moving sphere's row
+    std::vector<std::uint8_t> frozen(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        bool calm = still[i] && st_.wallStart[i] == st_.wallStart[i + 1];
+        for (int p = st_.pairStart[i]; calm && p < st_.pairStart[i + 1]; ++p) calm = still[st_.pairJ[p]];
+        frozen[i] = calm ? 1 : 0;
+    }
+    bool anyFrozen = false;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!still[i])
+            for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) frozen[st_.pairJ[p]] = 0;
+    }
+    for (std::size_t i = 0; i < n && !anyFrozen; ++i) anyFrozen = frozen[i];
+    if (anyFrozen) frozen_ = std::move(frozen);
+}
+
+void Simulation::findStillSpheres() {
+    still_.clear();
+    const std::size_t n = st_.radius.size();
+    std::size_t first = 0;
+    while (first < n && !heldAtRest(st_, first)) ++first;
+    if (first == n) return; // the usual scene: one pass over the spheres, nothing kept
+    still_.assign(n, 0);
+    for (std::size_t s = first; s < n; ++s) still_[s] = heldAtRest(st_, s);
+}
+
+std::size_t Simulation::frozenSphereCount() const {
+    return static_cast<std::size_t>(std::count(frozen_.begin(), frozen_.end(), std::uint8_t{1}));
 }
 
 std::pair<std::size_t, std::size_t> Simulation::rowsOf(const std::vector<std::size_t>& split, int t, int nt) const {

@@ -246,6 +246,7 @@ void Simulation::setSphereVelocity(int s, const Vec3& velocity, const Vec3& angu
         st_.previousSpin[s] = angularVelocity;
     }
     if (st_.energyStarted) st_.boundaryWork += freeKineticEnergyOfSphere(s) - before;
+    forgetFrozenSpheres(); // classified again at the next rebuild
 }
 
 double Simulation::freeKineticEnergyOfSphere(int s) const {
@@ -285,6 +286,7 @@ void Simulation::rebaselineEnergy() {
 void Simulation::setSphereDofs(int s, unsigned mask) {
     requireIndex(static_cast<std::size_t>(s), st_.radius.size(), "sphere");
     st_.dofs[s] = static_cast<std::uint8_t>(mask & FixAll);
+    forgetFrozenSpheres();
 }
 
 void Simulation::setClumpVelocity(int c, const Vec3& velocity, const Vec3& angularVelocity) {
@@ -383,6 +385,7 @@ void Simulation::rebuildLaws() {
             anyDashpot_ |= wallLaw_[w * m + a].zetaNormal > 0 || wallLaw_[w * m + a].zetaShear > 0;
         }
     lawsDirty_ = false;
+    frozenPairsEvaluated_ = false; // their pairs' forces under the new laws: one pass writes them
 }
 
 std::int64_t Simulation::periodicImage(const Vec3& x) const { return st_.settings.imageOf(x); }

@@ -80,6 +80,12 @@ void Simulation::computePairForces() {
     const Vec3 periodicUnit = st_.settings.periodic() ? Vec3(Vec3::Unit(st_.settings.periodicAxis)) : Vec3(Vec3::Zero());
     const bool vectorLaw = vectorKernel_;
     rowWritten_.resize(st_.radius.size()); // sized when the scene was made ready: a no-op
+    // held spheres among held spheres, from the second pass after their classification (a rebuild
+    // zeroed the pair forces that the first pass writes again): their rows stay as they are
+    const std::uint8_t* const still = still_.empty() ? nullptr : still_.data();
+    const std::uint8_t* const frozen = frozenPairsEvaluated_ && !frozen_.empty() ? frozen_.data() : nullptr;
+    frozenSkippedThisStep_ = frozen != nullptr;
+    frozenPairsEvaluated_ = true;
 
 #pragma omp parallel num_threads(threads)
     {
@@ -115,7 +121,15 @@ void Simulation::computePairForces() {
             const double dist2 = d.squaredNorm();
             const double rj = st_.radius[j];
             const double reach = row.ri + rj;
-            Vec3& shear = st_.pairShear[p];
+            // Two held spheres at rest: their shear spring cannot change, so it is read and not written
+            // back (the projection into the contact plane and the Coulomb cap, applied again to the
+            // stored value, could move its last bits), and nothing slips or damps there. That makes the
+            // pair's pass repeat itself exactly, so that a step may skip it (frozen_).
+            const bool resting = still && still[row.i] && still[j];
+            Vec3 restingShear;
+            Vec3& shear = resting ? (restingShear = st_.pairShear[p]) : st_.pairShear[p];
+            EnergyTally restingTally;
+            EnergyTally& slipTally = resting ? restingTally : row.tally;
             std::int32_t& bondIndex = st_.pairBond[p];
             std::int32_t& touching = st_.pairTouching[p];
             const bool bonded = kBonds && bondIndex >= 0;
@@ -123,6 +137,7 @@ void Simulation::computePairForces() {
             const auto open = [&] {
                 touching = 0;
                 shear.setZero();
+                st_.pairShear[p].setZero();
                 st_.pairForce[p].setZero();
                 st_.pairTorqueJ[p].setZero();
             };
@@ -146,7 +161,7 @@ void Simulation::computePairForces() {
             Vec3 f, shearTotal;
             if (!bonded) {
                 f = slidingContact<kDashpot, kEnergy>(nrm, overlap, vRel, spin, law, st_.pairRootEffectiveMass[p], dt,
-                                                      shear, shearTotal, row.tally);
+                                                      shear, shearTotal, slipTally);
             } else {
                 // Contact bond: no slip, carries tension, breaks in tension or shear.
                 const double vn = vRel.dot(nrm);
@@ -259,6 +274,7 @@ void Simulation::computePairForces() {
 
         // a row without lanes: only its walls can add anything
         const auto rowWithoutLanes = [&](std::size_t i) {
+            if (frozen && frozen[i]) return;
             if (st_.wallStart[i] == st_.wallStart[i + 1]) {
                 rowWritten_[i] = 0;
                 return;
@@ -270,6 +286,7 @@ void Simulation::computePairForces() {
         const auto [rowBegin, rowEnd] = rowsOf(forceSplit_, t, omp_get_num_threads());
         if (!vectorLaw) {
             for (std::size_t i = rowBegin; i < rowEnd; ++i) {
+                if (frozen && frozen[i]) continue;
                 if (st_.pairStart[i] == st_.pairStart[i + 1]) {
                     rowWithoutLanes(i);
                     continue;
@@ -293,6 +310,7 @@ void Simulation::computePairForces() {
                 // a branch (whether a candidate touches is a coin toss to the branch predictor)
                 std::size_t used = 0;
                 for (std::size_t i = chunkBegin; i < chunkEnd; ++i) {
+                    if (frozen && frozen[i]) continue;
                     const Vec3 xi = st_.position[i];
                     const double ri = st_.radius[i];
                     for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
@@ -373,7 +391,9 @@ void Simulation::computePairForces() {
                     if (overlap > maxOverlap * smaller && overlap / smaller > alarm.ratio)
                         alarm = OverlapAlarm{static_cast<int>(i), j, overlap / smaller};
                     st_.pairTouching[p] = 1;
-                    st_.pairShear[p] = Vec3(get(Sx), get(Sy), get(Sz));
+                    // held spheres at rest: their spring as it was, and no slip (as in scalarPair)
+                    const bool resting = still && still[i] && still[j];
+                    if (!resting) st_.pairShear[p] = Vec3(get(Sx), get(Sy), get(Sz));
                     const Vec3 f(get(Fx), get(Fy), get(Fz));
                     st_.pairForce[p] = f;
                     st_.pairTorqueJ[p] = Vec3(get(TjX), get(TjY), get(TjZ));
@@ -381,7 +401,7 @@ void Simulation::computePairForces() {
                     row.ti[0] += get(TiX);
                     row.ti[1] += get(TiY);
                     row.ti[2] += get(TiZ);
-                    if constexpr (kEnergy) {
+                    if (kEnergy && !resting) {
                         if (get(Capped) != 0) row.tally.friction += get(SlipWork);
                         if constexpr (kDashpot) row.tally.dashpot += get(DashpotWork);
                     }
@@ -491,11 +511,20 @@ void Simulation::gatherAndIntegrate(bool keepPrevious) {
     const Vec3 domainMin = box.first, domainMax = box.second;
     const bool bounded = (domainMin.array() > -INFINITY).any() || (domainMax.array() < INFINITY).any();
     bool rebuild = false, broken = false;
+    const std::uint8_t* const frozen = frozenSkippedThisStep_ ? frozen_.data() : nullptr;
 
 #pragma omp parallel num_threads(st_.settings.threads) reduction(|| : rebuild, broken)
     {
     const auto [rowBegin, rowEnd] = rowsOf(gatherSplit_, omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t j = rowBegin; j < rowEnd; ++j) {
+        if (frozen && frozen[j]) {
+            // its sum is last pass's, which this one would repeat; held at rest, it does not move
+            if (keepPrevious) {
+                st_.previousVelocity[j] = st_.velocity[j];
+                st_.previousSpin[j] = st_.spin[j];
+            }
+            continue;
+        }
         Vec3 f = Vec3::Zero(), t = Vec3::Zero();
         if (rowWritten_[j]) {
             f = st_.force[j];
@@ -773,6 +802,7 @@ void Simulation::advance(std::int64_t count) {
         addPhaseSeconds(phase, std::chrono::duration<double>(now - lap).count());
         lap = now;
     };
+    findStillSpheres();
     for (std::int64_t k = 0; k < count; ++k) {
         if (st_.rebuildPending) {
             if (dist_) shareState(false); // every process builds the same tables from the whole state

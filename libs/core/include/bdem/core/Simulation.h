@@ -89,6 +89,17 @@ public:
         vectorKernel_ = on;
         avx2Kernel_ = allowAvx2;
     }
+    /// Skip the spheres held at rest among held spheres at rest (default) or step them as any other:
+    /// the same bits for every moving body either way (tests/unit/core/HeldAtRestTest.cpp); the switch
+    /// is for that test and for benchmarks.
+    void setHeldAtRestSkipped(bool on) {
+        heldAtRestSkipped_ = on;
+        forgetFrozenSpheres();
+    }
+    /// Spheres the steps skip since the last neighbour rebuild: held at rest (all degrees of freedom
+    /// fixed, zero velocity and spin, in no clump) with every pair partner held at rest too, and no wall
+    /// or mirror image near them. Nothing about them or their pairs can change while that holds.
+    std::size_t frozenSphereCount() const;
 
     /// Register a sphere material; returns its index.
     int addMaterial(const Material& material);
@@ -377,6 +388,7 @@ private:
     State st_;
     bool ready_ = false;
     bool vectorKernel_ = true, avx2Kernel_ = true;
+    bool heldAtRestSkipped_ = true;
     bool lawsDirty_ = true;
     bool anyDashpot_ = false;
     bool bodiesInvalid_ = false;
@@ -394,6 +406,26 @@ private:
     /// wall to add (most spheres of a loose bed) writes neither, and the gather takes zero for it, which
     /// is what the row would have written: two memory streams fewer for a free sphere.
     std::vector<std::uint8_t> rowWritten_;
+    /// Per sphere, 1 where frozenSphereCount() counts it (empty when none is): the pair pass leaves its
+    /// row and the gather its sum as they were, which is what they would compute again. Classified at
+    /// every neighbour rebuild; skipped only from the second pass after it, since a rebuild zeroes the
+    /// pair forces that the first pass writes again.
+    std::vector<std::uint8_t> frozen_;
+    /// Per sphere, 1 for a held sphere at rest (all degrees of freedom fixed, zero velocity and spin, in
+    /// no clump); empty when there is none. Found at the start of every step() call: only a tool's
+    /// calls between them can change it.
+    std::vector<std::uint8_t> still_;
+    void findStillSpheres();
+    static bool heldAtRest(const State& st, std::size_t s) {
+        return st.clump[s] < 0 && st.dofs[s] == FixAll && st.velocity[s].isZero(0.0) && st.spin[s].isZero(0.0);
+    }
+    bool frozenPairsEvaluated_ = false; ///< a pair pass has run since frozen_ was classified
+    bool frozenSkippedThisStep_ = false; ///< this step's pair pass skipped them: so does its gather
+    void classifyFrozenSpheres();
+    void forgetFrozenSpheres() {
+        frozen_.clear();
+        frozenPairsEvaluated_ = false;
+    }
     /// Periodic axis only (empty otherwise): per pair, the whole periods between j's image and i's
     /// (subtracted from xj - xi); per sphere, the periods its position was outside the base one at the
     /// last rebuild [m]. Both are fixed between rebuilds and derived again on loading.
