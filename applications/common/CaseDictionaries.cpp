@@ -124,9 +124,10 @@ void addRelaxationKeys(Schema& s) {
 
 void addCreepKeys(Schema& s, const CreepKeys& defaults) {
     s.real("relax.creepSpeed", defaults.speed, nonNegative(),
-           "at rest also when the mass centre of the moving bodies sinks slower than this over each of two "
-           "consecutive windows of relax.creepWindow with the ratio below relax.creepRatio (a bed whose "
-           "slopes creep never reaches the ratio; doc/case.md, packBed); 0: the ratio only [m/s]")
+           "at rest also when the mass centre of the moving bodies (placeSleeper leaves a free sleeper out: relax.sleeperSpeed "
+           "judges it) sinks slower than this over each of two consecutive windows of relax.creepWindow with the "
+           "ratio below relax.creepRatio (a bed whose slopes creep never reaches the ratio; doc/case.md, packBed); "
+           "0: the ratio only [m/s]")
         .real("relax.creepWindow", defaults.window, positive(), "the window over which the creep is measured [s]")
         .real("relax.creepRatio", defaults.ratio, positive(),
               "at rest by creep only below this unbalanced-force ratio: a bed out of balance hardly sinks while "

@@ -103,7 +103,10 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
     double ratio = INFINITY, peakKinetic = resume ? resume->peakKinetic : 0.0;
     const bool watchCreep = settings.creepSpeed > 0;
     double windowStart = resume ? resume->creepWindowStart : sim.time();
-    double windowHeight = resume ? resume->creepWindowHeight : sim.freeMassCentre().z();
+    const auto creepHeight = [&] { return sim.freeMassCentre(settings.creepExceptClump).z(); };
+    const std::string centre =
+        settings.creepExceptName.empty() ? "mass centre" : "mass centre without the " + settings.creepExceptName;
+    double windowHeight = resume ? resume->creepWindowHeight : creepHeight();
     int calmWindows = resume ? resume->calmWindows : 0;
     const bool checkpoints = settings.checkpointEvery > 0 && settings.checkpoint;
     bool stillMoving = false; // at the last check: the kinetic energy above kineticDecay of its peak
@@ -124,14 +127,14 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
         // elastic ringing move the mass centre back and forth, a creeping slope moves it down.
         bool creepCalm = false;
         if (watchCreep && sim.time() - windowStart >= settings.creepWindow * settings.creepTimeScale) {
-            const double height = sim.freeMassCentre().z();
+            const double height = creepHeight();
             const double creepBefore = report.creepSpeed; // NaN in the first window after a start or a resume
             report.creepSpeed = (windowHeight - height) / (sim.time() - windowStart) * settings.creepTimeScale;
             const bool calmWindow = std::abs(report.creepSpeed) < settings.creepSpeed && ratio < settings.creepRatio;
             calmWindows = calmWindow ? calmWindows + 1 : 0;
             // each window in the log: how fast a bed comes to rest decides whether a long relaxation is
             // worth waiting for, and the last window alone does not show that
-            Log::instance().line(name + ": creep window to t = " + formatNumber(sim.time()) + " s: mass centre sank " +
+            Log::instance().line(name + ": creep window to t = " + formatNumber(sim.time()) + " s: " + centre + " sank " +
                                  formatNumber(report.creepSpeed) + " m/s (at rest below " + formatNumber(settings.creepSpeed) +
                                  "), ratio " + formatNumber(ratio) + " (below " + formatNumber(settings.creepRatio) + "), " +
                                  std::to_string(calmWindows) + " of " + std::to_string(settings.creepWindows) + " calm windows" +
@@ -165,7 +168,7 @@ PhaseReport runPhase(core::Simulation& sim, const std::string& name, double rati
     std::string how = report.converged ? "reached" : "did not reach";
     how += " ratio " + formatNumber(ratioTarget);
     if (report.atRestByCreep)
-        how = "at rest by creep (mass centre sinking " + formatNumber(report.creepSpeed) + " m/s, below " +
+        how = "at rest by creep (" + centre + " sinking " + formatNumber(report.creepSpeed) + " m/s, below " +
               formatNumber(settings.creepSpeed) + " m/s over " + std::to_string(settings.creepWindows) + " windows of " +
               formatNumber(settings.creepWindow) + " s with the ratio below " + formatNumber(settings.creepRatio) +
               "; ratio " + formatNumber(ratio) + ", above the target " + formatNumber(ratioTarget) + ")";
@@ -285,6 +288,11 @@ void PhaseChain::setCreepCriterion(double speed, double window, double ratioCap)
 }
 
 void PhaseChain::setCreepTimeScale(double simulatedPerReal) { control_.creepTimeScale = simulatedPerReal; }
+
+void PhaseChain::setCreepExcept(int clump, const std::string& name) {
+    control_.creepExceptClump = clump;
+    control_.creepExceptName = clump >= 0 ? name : std::string();
+}
 
 void PhaseChain::record(PhaseReport report) {
     report.name = names_.back();
@@ -456,6 +464,8 @@ RelaxOutcome relaxBed(const std::function<core::State()>& start, bool rigidParti
                     return std::string(text);
                 }};
     };
+    // the body's own test judges its motion; the bed's creep is the rest's
+    chain.setCreepExcept(atRest ? atRest.clump : -1, atRest.name);
     auto& values = chain.values();
     const std::size_t first = chain.begun();
     core::State state = chain.resuming() ? chain.state() : core::State{};

@@ -73,6 +73,11 @@ struct PhaseControl {
     /// simulated time and its creep speeds are multiplied by creepTimeScale, so creepSpeed and creepWindow
     /// keep their meaning at the real density (1: the masses are the real ones).
     double creepTimeScale = 1.0;
+    /// A body with an at-rest test of its own (the sleeper, BodyAtRest), left out of the creep's mass
+    /// centre: weighed in, its motion would count against both tests, by the share of its mass in the
+    /// model, which the bay's length and the symmetry planes change (-1: none).
+    int creepExceptClump = -1;
+    std::string creepExceptName; ///< for the log: "the mass centre without the sleeper"
 };
 
 /// What must hold besides the bed's criteria for a phase to end (the rain's particles down, the plate
@@ -135,6 +140,8 @@ public:
     void setCreepCriterion(double speed, double window, double ratioCap);
     /// PhaseControl::creepTimeScale of the phases run from now on.
     void setCreepTimeScale(double simulatedPerReal);
+    /// The creep's mass centre without clump `clump` (PhaseControl::creepExceptClump); -1: with every body.
+    void setCreepExcept(int clump, const std::string& name);
     /// How many phases have begun (done ones included).
     std::size_t begun() const { return names_.size(); }
     /// The report of a phase begun that does not step (placement).
@@ -217,6 +224,7 @@ struct BodyAtRest {
     std::string name; ///< in the progress lines
     std::function<double(const core::Simulation&)> speed; ///< [m/s]
     double limit = 0.0; ///< [m/s]
+    int clump = -1;     ///< the body's clump: left out of the bed's creep (PhaseControl::creepExceptClump)
     explicit operator bool() const { return static_cast<bool>(speed); }
 };
 

@@ -471,7 +471,7 @@ SleeperPlacementResult placeSleeper(const core::State& bed, const std::vector<Cl
                              return sleeper.fastestPointSpeed(relaxing.clumpPosition(clump), relaxing.clumpOrientation(clump),
                                                               relaxing.clumpVelocity(clump), relaxing.clumpAngularVelocity(clump));
                          },
-                         settings.sleeperSpeed};
+                         settings.sleeperSpeed, clump};
     const RelaxOutcome relaxed =
         relaxBed(trimmedAndBonded, r.rigid, r.timeStepSafety, r.ratio, r.maxTime, r.stepFactor, true, chain, sleeperAtRest);
     result.clustersAdded = static_cast<std::size_t>(valueOf(values, "fill.kept", source));

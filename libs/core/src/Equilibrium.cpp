@@ -103,7 +103,7 @@ double Simulation::particleUnbalancedForceRatio() const {
     return unbalanced / static_cast<double>(bodies) / (total / (static_cast<double>(count) + mirrorCount));
 }
 
-Vec3 Simulation::freeMassCentre() const {
+Vec3 Simulation::freeMassCentre(int exceptClump) const {
     Vec3 moment = Vec3::Zero();
     double mass = 0;
     for (std::size_t s = 0; s < st_.radius.size(); ++s) {
@@ -112,7 +112,7 @@ Vec3 Simulation::freeMassCentre() const {
         mass += st_.mass[s];
     }
     for (std::size_t c = 0; c < st_.clumpMass.size(); ++c) {
-        if (st_.clumpDofs[c] == FixAll) continue;
+        if (st_.clumpDofs[c] == FixAll || static_cast<int>(c) == exceptClump) continue;
         moment += st_.clumpMass[c] * st_.clumpPosition[c];
         mass += st_.clumpMass[c];
     }

@@ -26,13 +26,15 @@ constexpr double kRadius = 0.01;
 /// others that falls freely for the whole phase (it weighs, touches nothing, and sinks ever faster).
 /// massScale: every mass that many times the real one under the real weight (gravity divided by it), as
 /// packBed's unload phase runs.
-core::Simulation restingRow(bool faller, double massScale = 1.0) {
+/// fallingClump: the faller is a one-sphere clump (a body such as a sleeper), not a sphere.
+core::Simulation restingRow(bool faller, double massScale = 1.0, bool fallingClump = false) {
     core::Simulation sim;
     sim.setSettings(test::settings(Vec3(0, 0, -9.81 / massScale), 0.7));
     const int m = sim.addMaterial(test::material(1e5, 1e5, 0.5, 2600.0 * massScale));
     sim.addPlane("floor", Vec3::Zero(), Vec3::UnitZ(), test::wallMaterial(1e5, 1e5, 0.5));
     for (int k = 0; k < 3; ++k) sim.addSphere(Vec3(4 * kRadius * k, 0, kRadius), kRadius, m);
-    if (faller) sim.addSphere(Vec3(0.5, 0, 1.0), kRadius, m);
+    if (faller && fallingClump) sim.addClump({Vec3(0.5, 0, 1.0)}, {kRadius}, m, nullptr, -1);
+    else if (faller) sim.addSphere(Vec3(0.5, 0, 1.0), kRadius, m);
     sim.setTimeStep(0.2 * sim.criticalTimeStep());
     return sim;
 }
@@ -79,6 +81,41 @@ TEST(PhaseCreepCriterion, ASinkingBodyIsNotAtRest) {
     // the faller falls at (1 - 0.7) g at least (the local damping takes 0.7 of its weight): after 0.1 s
     // it moves at about 0.3 m/s, the mass centre of four at a quarter of that
     EXPECT_GT(report.creepSpeed, 0.03);
+}
+
+// the falling clump of restingRow(true, 1, true) is clump 0
+constexpr int kFallingClump = 0;
+
+TEST(PhaseCreepCriterion, ABodyWithItsOwnTestIsLeftOutOfTheCreep) {
+    core::Simulation counted = restingRow(true, 1.0, true);
+    const PhaseReport withIt = runPhase(counted, "relax", kUnreachableRatio, 0.1, creepControl(1e-4, 0.01, 1.0), {}, {}, false);
+    EXPECT_FALSE(withIt.converged) << "the falling clump sinks the mass centre of the four";
+    EXPECT_GT(withIt.creepSpeed, 0.03);
+
+    core::Simulation leftOut = restingRow(true, 1.0, true);
+    PhaseControl control = creepControl(1e-4, 0.01, 1.0);
+    control.creepExceptClump = kFallingClump;
+    control.creepExceptName = "faller";
+    const PhaseReport without = runPhase(leftOut, "relax", kUnreachableRatio, 0.1, control, {}, {}, false);
+    EXPECT_TRUE(without.converged) << "the row alone is at rest";
+    EXPECT_TRUE(without.atRestByCreep);
+    EXPECT_LT(std::abs(without.creepSpeed), 1e-4);
+}
+
+TEST(RelaxBedAtRest, TheWatchedBodyIsJudgedByItsOwnTestNotByTheBedsCreep) {
+    const core::State start = restingRow(true, 1.0, true).saveState();
+    const PhaseControl control = creepControl(1e-4, 0.01, 1.0);
+    auto relax = [&](int clump) {
+        PhaseChain chain(StageCheckpoints{}, control);
+        // its own test passes at once: only the creep can hold the phase
+        const BodyAtRest body{"faller", [](const core::Simulation&) { return 0.0; }, 1.0, clump};
+        return relaxBed([&start] { return start; }, false, 0.2, kUnreachableRatio, 0.1, 1.0, false, chain, body);
+    };
+    EXPECT_FALSE(relax(-1).converged) << "counted in the creep, the faller keeps the bed from rest";
+    const RelaxOutcome judgedApart = relax(kFallingClump);
+    EXPECT_TRUE(judgedApart.converged);
+    ASSERT_FALSE(judgedApart.phases.empty());
+    EXPECT_TRUE(judgedApart.phases[0].atRestByCreep);
 }
 
 TEST(PhaseCreepCriterion, ABedOfScaledMassesIsJudgedAtTheRealPace) {

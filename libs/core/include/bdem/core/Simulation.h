@@ -251,8 +251,9 @@ public:
     double particleUnbalancedForceRatio() const;
     ContactStatistics contactStatistics() const;
     /// Mass centre of the bodies that move (free spheres and clumps; held ones left out), unwrapped: how
-    /// far it sinks over a time is the bed's creep, its loss of potential energy over M g.
-    Vec3 freeMassCentre() const;
+    /// far it sinks over a time is the bed's creep, its loss of potential energy over M g. `exceptClump`:
+    /// that clump left out too (-1: none).
+    Vec3 freeMassCentre(int exceptClump = -1) const;
     /// Number of neighbour-list rebuilds so far.
     std::int64_t neighbourBuilds() const { return st_.neighbourBuilds; }
     /// All candidate pairs (i < j) currently in the neighbour list.
