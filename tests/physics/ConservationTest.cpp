@@ -52,3 +52,24 @@ TEST(Conservation, FrictionalPackingBalancesTheLedger) {
     EXPECT_GT(end.frictionDissipated, 1e-3 * scale); // friction did work
     EXPECT_LT(std::abs(end.residual()) / scale, 2e-2);
 }
+
+TEST(Conservation, ABodyAddedAfterTheLedgerStartedIsInItsBalance) {
+    // asking for the critical step readies the scene and starts the ledger; a clump and a sphere added
+    // after it, high above the packing, bring potential energy the balance had not seen
+    core::Simulation sim;
+    sim.setSettings(settings(Vec3(0, 0, -9.81), 0.3));
+    const double k = 1e6;
+    const int m = sim.addMaterial(material(k, k, 0.5));
+    sim.addPlane("floor", Vec3::Zero(), Vec3::UnitZ(), wallMaterial(k, k, 0.5));
+    sim.addSphere(Vec3(0, 0, 0.01), 0.01, m);
+    sim.setTimeStep(0.2 * sim.criticalTimeStep());
+    const int clump = sim.addClump({Vec3(0.1, 0, 1.0), Vec3(0.115, 0, 1.0)}, {0.01, 0.01}, m);
+    const int sphere = sim.addSphere(Vec3(0.3, 0, 2.0), 0.01, m);
+    sim.step(2000); // both fall freely under the damping; the guard checks the balance as they do
+    const core::EnergyLedger e = sim.energy();
+    const double fallen = sim.clumpMass(clump) * 9.81 * (1.0 - sim.clumpPosition(clump).z()) +
+                          sim.sphereMass(sphere) * 9.81 * (2.0 - sim.positions()[sphere].z());
+    ASSERT_GT(fallen, 0.0);
+    // without them in it the residual is their whole potential energy, about 0.43 J
+    EXPECT_LT(std::abs(e.residual()), 1e-2 * fallen) << "the added bodies' energy is missing from the balance";
+}

@@ -97,7 +97,7 @@ int Simulation::addSphere(const Vec3& position, double radius, int material, con
     st_.dofs[s] = FreeDofs;
     bondPartners_.emplace_back();
     freeSpheres_.push_back(static_cast<std::int32_t>(st_.radius.size() - 1));
-    ready_ = false;
+    bodiesAdded();
     return static_cast<int>(st_.radius.size() - 1);
 }
 
@@ -141,7 +141,7 @@ int Simulation::addClump(const std::vector<Vec3>& centres, const std::vector<dou
     st_.clumpOrientation[c] = Quat(principal.axes).normalized();
     st_.clumpMass[c] = props.mass;
     st_.clumpDofs[c] = FreeDofs;
-    ready_ = false;
+    bodiesAdded();
     return c;
 }
 
@@ -184,7 +184,7 @@ int Simulation::addPlane(const std::string& name, const Vec3& point, const Vec3&
     wall.servoAxis = wall.normal;
     st_.walls.push_back(wall);
     lawsDirty_ = true;
-    ready_ = false;
+    bodiesAdded();
     return static_cast<int>(st_.walls.size() - 1);
 }
 
@@ -205,7 +205,7 @@ int Simulation::addMesh(const std::string& name, const std::vector<std::array<Ve
     wall.material = material;
     st_.walls.push_back(wall);
     lawsDirty_ = true;
-    ready_ = false;
+    bodiesAdded();
     return static_cast<int>(st_.walls.size() - 1);
 }
 
@@ -274,6 +274,14 @@ double Simulation::freeKineticEnergyOfClump(int c) const {
         energy += 0.5 * pi.cwiseProduct(pi).cwiseQuotient(st_.clumpInertia[c]).sum();
     }
     return energy;
+}
+
+void Simulation::bodiesAdded() {
+    ready_ = false;
+    // a body added after the ledger started brings energy the balance never saw: at the next step it
+    // is closed afresh, as after a change of gravity, or the guard would take that energy for an
+    // unstable step
+    if (st_.energyStarted) st_.rebaselineEnergy = true;
 }
 
 void Simulation::rebaselineEnergy() {
@@ -447,6 +455,9 @@ void Simulation::ensureReady() {
         std::fill(st_.clumpWorkAcc.begin(), st_.clumpWorkAcc.end(), 0.0);
         st_.initialEnergy = 0;
         st_.initialEnergy = energy().mechanical();
+    } else if (st_.rebaselineEnergy) {
+        st_.rebaselineEnergy = false;
+        rebaselineEnergy();
     }
 }
 

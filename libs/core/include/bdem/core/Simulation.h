@@ -423,6 +423,9 @@ private:
     bool frozenPairsEvaluated_ = false; ///< a pair pass has run since frozen_ was classified
     bool frozenSkippedThisStep_ = false; ///< this step's pair pass skipped them: so does its gather
     void classifyFrozenSpheres();
+    /// After a sphere, clump or wall is added: the scene must be made ready again, and a ledger already
+    /// started closes its balance afresh then.
+    void bodiesAdded();
     void forgetFrozenSpheres() {
         frozen_.clear();
         frozenPairsEvaluated_ = false;
