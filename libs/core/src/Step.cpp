@@ -83,7 +83,8 @@ void Simulation::computePairForces() {
     // held spheres among held spheres, from the second pass after their classification (a rebuild
     // zeroed the pair forces that the first pass writes again): their rows stay as they are
     const std::uint8_t* const still = still_.empty() ? nullptr : still_.data();
-    const std::uint8_t* const frozen = frozenPairsEvaluated_ && !frozen_.empty() ? frozen_.data() : nullptr;
+    // (not under -parallel: frozen_ may stand from a serial call before, and a process steps only its block)
+    const std::uint8_t* const frozen = frozenPairsEvaluated_ && !frozen_.empty() && !dist_ ? frozen_.data() : nullptr;
     frozenSkippedThisStep_ = frozen != nullptr;
     frozenPairsEvaluated_ = true;
 
