@@ -379,14 +379,11 @@ void Simulation::classifyFrozenSpheres() {
     forgetFrozenSpheres();
     // under -parallel each process steps its own block with ghosts; the skip is not worth a protocol there
     if (!heldAtRestSkipped_ || dist_) return;
+    // a rebuild inside step() follows its findStillSpheres, the first one (ensureReady) comes before it
+    findStillSpheres();
+    if (still_.empty()) return;
     const std::size_t n = st_.radius.size();
-    std::vector<std::uint8_t> still(n, 0);
-    bool any = false;
-    for (std::size_t s = 0; s < n; ++s) {
-        still[s] = heldAtRest(st_, s);
-        any = any || still[s];
-    }
-    if (!any) return;
+    std::vector<std::uint8_t> still = still_;
     // a sphere with a mirror image near it meets that image's moving partners
     for (std::size_t k = 0; k < st_.mirrorI.size(); ++k) still[st_.mirrorI[k]] = still[st_.mirrorJ[k]] = 0;
     // frozen: still, no wall near it, every partner of its row still, and in no moving sphere's row
@@ -396,13 +393,10 @@ void Simulation::classifyFrozenSpheres() {
         for (int p = st_.pairStart[i]; calm && p < st_.pairStart[i + 1]; ++p) calm = still[st_.pairJ[p]];
         frozen[i] = calm ? 1 : 0;
     }
-    bool anyFrozen = false;
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < n; ++i)
         if (!still[i])
             for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) frozen[st_.pairJ[p]] = 0;
-    }
-    for (std::size_t i = 0; i < n && !anyFrozen; ++i) anyFrozen = frozen[i];
-    if (anyFrozen) frozen_ = std::move(frozen);
+    if (std::find(frozen.begin(), frozen.end(), std::uint8_t{1}) != frozen.end()) frozen_ = std::move(frozen);
 }
 
 void Simulation::findStillSpheres() {

@@ -33,6 +33,11 @@ std::string lastLineWith(const std::string& log, const std::string& details) {
     const std::size_t start = log.rfind('\n', at);
     return log.substr(start == std::string::npos ? 0 : start + 1, at - (start == std::string::npos ? 0 : start + 1));
 }
+/// `lines` progress lines at a steady pace: one every `every` seconds, `perLine` units more each.
+void steadyPace(Progress& progress, double& now, double& done, int lines, double every, double perLine,
+                const std::string& details) {
+    for (int line = 0; line < lines; ++line) progress.updateAt(now += every, done += perLine, details);
+}
 } // namespace
 
 TEST(Progress, APartOfAUnitIsShownAsAPartAndWholeUnitsAsWhole) {
@@ -78,12 +83,12 @@ TEST(Progress, TheSpeedIsTheLastWindowsSoARunStoppedForAnHourShowsItsPaceAgain) 
         double done = 0;
         double now = 0;
         // 100 steps/s for five minutes, a line every 5 s
-        for (int line = 0; line < 60; ++line) progress.updateAt(now += 5, done += 500, "before the stop");
+        steadyPace(progress, now, done, 60, 5, 500, "before the stop");
         // stopped for an hour: no steps, no lines
         now += 3600;
         progress.updateAt(now += 5, done += 500, "the first line after the stop");
         // then 100 steps/s again for two windows
-        for (int line = 0; line < 24; ++line) progress.updateAt(now += 5, done += 500, "after the stop");
+        steadyPace(progress, now, done, 24, 5, 500, "after the stop");
     });
     // the whole run's average would read about 100 * 725 / 4325 = 16.8 /s at the end
     EXPECT_NE(log.find("  100 /s  ETA 2 h "), std::string::npos) << "before the stop: " << log;
@@ -100,8 +105,8 @@ TEST(Progress, ASlowerPaceShowsWithinAWindow) {
         ASSERT_DOUBLE_EQ(progress.speedWindow(), 120.0);
         double done = 0;
         double now = 0;
-        for (int line = 0; line < 30; ++line) progress.updateAt(now += 10, done += 0.2, "fast");
-        for (int line = 0; line < 13; ++line) progress.updateAt(now += 10, done += 0.05, "slow");
+        steadyPace(progress, now, done, 30, 10, 0.2, "fast");
+        steadyPace(progress, now, done, 13, 10, 0.05, "slow");
     });
     EXPECT_NE(lastLineWith(log, "slow").find("  0.005 /s"), std::string::npos)
         << "the last line's speed is the slow pace's: " << log;

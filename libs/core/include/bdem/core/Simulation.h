@@ -90,7 +90,7 @@ public:
         avx2Kernel_ = allowAvx2;
     }
     /// Skip the spheres held at rest among held spheres at rest (default) or step them as any other:
-    /// the same bits for every moving body either way (tests/unit/core/HeldAtRestTest.cpp); the switch
+    /// the same bits for every moving body either way (tests/physics/HeldAtRestTest.cpp); the switch
     /// is for that test and for benchmarks.
     void setHeldAtRestSkipped(bool on) {
         heldAtRestSkipped_ = on;
