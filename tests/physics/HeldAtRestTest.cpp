@@ -123,8 +123,9 @@ TEST(HeldAtRest, SkippingTheHeldBedChangesNoBitWithTheScalarLaw) { expectSkipCha
 
 TEST(HeldAtRest, AHeldSphereAtRestKeepsItsShearSpringAsItWas) {
     // two held spheres pressed together and moved past each other until their contact slides, then
-    // stopped: the stored spring, at its Coulomb limit, must stay as it was to the bit however many
-    // passes read it (capped again, it could move in its last bits)
+    // stopped: the stored spring, at its Coulomb limit and in the contact plane of the last moving step
+    // (the spheres moved once more after it), must stay as it was to the bit however many passes read it;
+    // projected into the plane of where they stopped and capped again, it would move
     core::Simulation sim;
     sim.setSettings(settings());
     sim.setHeldAtRestSkipped(false); // every pass reads the pair
@@ -139,7 +140,6 @@ TEST(HeldAtRest, AHeldSphereAtRestKeepsItsShearSpringAsItWas) {
     sim.setTimeStep(1e-6);
     sim.step(2000); // far enough to slide: the spring sits at its Coulomb limit
     for (int s : {a, b}) sim.setSphereVelocity(s, Vec3::Zero(), Vec3::Zero());
-    sim.step(1);
     Vec3 before;
     ASSERT_TRUE(sim.pairShearForce(a, b, before));
     ASSERT_GT(before.norm(), 0.0) << "the pair was meant to carry shear";
