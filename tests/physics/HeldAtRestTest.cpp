@@ -3,11 +3,13 @@
 // repeat itself bit for bit, so the test runs the same scene with the skip and without it and asks for
 // the same bits everywhere: every sphere's position, velocity, spin, force and torque, every pair's
 // stored shear and force, the bond breaks and the energy ledger; while part of a settled bed is held and
-// free spheres and a bond that breaks land on it, and after the held part is let go again.
+// free spheres and a bond that breaks land on it (the rebuilds meanwhile keep the rows and forces of
+// frozen spheres with nothing moving near them), and after the held part is let go again.
 #include "SceneHelpers.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 using namespace bdem;
@@ -24,6 +26,7 @@ bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 struct Run {
     core::State held, released;  ///< while part of the bed is held, and after it is let go
     std::size_t frozenWhileHeld = 0;
+    std::size_t rowsKept = 0; ///< the most rows a rebuild kept while the free spheres fell and bounced
     std::size_t heldSpheres = 0;
     core::EnergyLedger heldEnergy, releasedEnergy;
 };
@@ -66,7 +69,10 @@ Run heldBed(bool skip, int threads, bool vectorKernel) {
     const int a = sim.addSphere(Vec3(0.04, 0.04, 0.1), 0.004, m, Vec3(0.2, 0, -2.0));
     const int b = sim.addSphere(Vec3(0.048, 0.04, 0.1), 0.004, m, Vec3(-0.2, 0, -2.0));
     sim.addBond(a, b, core::BondStrength{1e3, 0.05});
-    sim.step(2500);
+    for (int chunk = 0; chunk < 25; ++chunk) {
+        sim.step(100);
+        run.rowsKept = std::max(run.rowsKept, sim.rowsKeptAtLastRebuild());
+    }
     run.frozenWhileHeld = sim.frozenSphereCount();
     sim.step(2500);
     run.held = sim.saveState();
@@ -106,6 +112,9 @@ void expectSkipChangesNothing(int threads, bool vectorKernel) {
     EXPECT_GT(skipped.frozenWhileHeld, skipped.heldSpheres / 8);
     EXPECT_LT(skipped.frozenWhileHeld, skipped.heldSpheres);
     EXPECT_EQ(stepped.frozenWhileHeld, 0u);
+    // and rebuilds while the free spheres moved kept frozen rows as they were
+    EXPECT_GT(skipped.rowsKept, 0u);
+    EXPECT_EQ(stepped.rowsKept, 0u);
     EXPECT_FALSE(skipped.held.breaks.empty()) << "the weak bond was meant to break on landing";
     expectSameBits(skipped.held, stepped.held, "while held");
     expectSameLedger(skipped.heldEnergy, stepped.heldEnergy, "while held");

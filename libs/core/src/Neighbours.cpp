@@ -136,25 +136,53 @@ void Simulation::buildNeighbours() {
         return count;
     };
 
-    // every sphere in the cells around (and including) the one of point x, in a fixed order
-    auto forEachNear = [&](const Vec3& x, auto&& visit) {
+    // the cells around (and including) the one of point x, in a fixed order
+    auto forEachCellNear = [&](const Vec3& x, auto&& visitCell) {
         const Eigen::Vector3i c = cellCoord(x);
         std::array<int, 3> xs{}, ys{}, zs{};
         const int nx = neighbourCells(0, c.x(), xs), ny = neighbourCells(1, c.y(), ys), nz = neighbourCells(2, c.z(), zs);
         for (int a = 0; a < nz; ++a)
             for (int b = 0; b < ny; ++b)
-                for (int e = 0; e < nx; ++e) {
-                    const std::size_t id = (static_cast<std::size_t>(zs[a]) * dims.y() + ys[b]) * dims.x() + xs[e];
-                    for (int k = cellStart[id]; k < cellStart[id + 1]; ++k) visit(cellItems[k]);
-                }
+                for (int e = 0; e < nx; ++e) visitCell((static_cast<std::size_t>(zs[a]) * dims.y() + ys[b]) * dims.x() + xs[e]);
     };
+    // every sphere in those cells
+    auto forEachNear = [&](const Vec3& x, auto&& visit) {
+        forEachCellNear(x, [&](std::size_t id) {
+            for (int k = cellStart[id]; k < cellStart[id + 1]; ++k) visit(cellItems[k]);
+        });
+    };
+
+    const std::vector<std::int32_t>& oldStart = st_.pairStart;
+    const bool haveOld = oldStart.size() == n + 1;
+    // Rows that stand. While frozen_ stands no setter has run since the rebuild that classified it, so a
+    // sphere held at rest now was held at rest then, and has not moved since. Where the cells around a
+    // frozen sphere hold such spheres only, nothing within its reach has moved, so a search would find
+    // the row it has, with the same history. Such a row is copied (1); where its pair forces were
+    // evaluated since (or carried with it before), they are carried too (2), so that the pass after this
+    // rebuild may skip it. A fill over a held bed rebuilds every few steps; searched whole, the held
+    // bed's rows were most of each rebuild.
+    std::vector<std::uint8_t> keptRow;
+    if (haveOld && frozen_.size() == n && still_.size() == n) {
+        std::vector<std::uint8_t> calmCell(cells, 1);
+        for (std::size_t s = 0; s < n; ++s)
+            if (!still_[s]) calmCell[static_cast<std::size_t>(cellOf[s])] = 0;
+        keptRow.assign(n, 0);
+        const std::uint8_t forcesStand = frozenPairsEvaluated_ ? 1 : 2;
+#pragma omp parallel for schedule(static) num_threads(threads)
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!frozen_[i] || !still_[i]) continue;
+            bool calm = true;
+            forEachCellNear(st_.position[i], [&](std::size_t id) { calm = calm && calmCell[id] != 0; });
+            if (calm) keptRow[i] = frozen_[i] >= forcesStand ? 2 : 1;
+        }
+    }
+    const std::size_t kept = static_cast<std::size_t>(std::count_if(keptRow.begin(), keptRow.end(), [](std::uint8_t k) { return k != 0; }));
+    rowsKeptAtLastRebuild_ = kept;
 
     // ---- candidate rows, merged with the old rows to carry history --------------------------------------
     std::vector<std::vector<std::int32_t>> threadJ(threads);
     std::vector<std::vector<PairHistory>> threadHist(threads);
     std::vector<std::int32_t> rowCount(n, 0);
-    const std::vector<std::int32_t>& oldStart = st_.pairStart;
-    const bool haveOld = oldStart.size() == n + 1;
 
 #pragma omp parallel num_threads(threads)
     {
@@ -166,6 +194,14 @@ void Simulation::buildNeighbours() {
         outHist.clear();
         std::vector<std::int32_t> row;
         for (std::size_t i = begin; i < end; ++i) {
+            if (kept && keptRow[i]) {
+                for (int p = oldStart[i]; p < oldStart[i + 1]; ++p) {
+                    outJ.push_back(st_.pairJ[p]);
+                    outHist.push_back(PairHistory{st_.pairShear[p], st_.pairTouching[p]});
+                }
+                rowCount[i] = oldStart[i + 1] - oldStart[i];
+                continue;
+            }
             row.clear();
             const Vec3 xi = st_.position[i];
             const double ri = st_.radius[i];
@@ -224,6 +260,15 @@ void Simulation::buildNeighbours() {
         if (it == last || *it != st_.bonds[b].j) continue; // dormant inside a clump
         st_.pairBond[static_cast<std::size_t>(it - newJ.begin())] = static_cast<std::int32_t>(b);
     }
+    // the rows whose forces are carried read them at their old places
+    const bool carry = std::find(keptRow.begin(), keptRow.end(), std::uint8_t{2}) != keptRow.end();
+    std::vector<std::int32_t> carriedStart;
+    std::vector<Vec3> carriedForce, carriedTorqueJ;
+    if (carry) {
+        carriedStart = std::move(st_.pairStart);
+        carriedForce = std::move(st_.pairForce);
+        carriedTorqueJ = std::move(st_.pairTorqueJ);
+    }
     st_.pairStart = std::move(newStart);
     st_.pairJ = std::move(newJ);
     st_.pairRootEffectiveMass.resize(pairs);
@@ -233,13 +278,23 @@ void Simulation::buildNeighbours() {
     st_.pairForce.resize(pairs);
     st_.pairTorqueJ.resize(pairs);
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t i = 0; i < n; ++i) {
+        const bool carried = carry && keptRow[i] == 2;
         for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
             const double a = st_.mass[i], b = st_.mass[st_.pairJ[p]];
             st_.pairRootEffectiveMass[p] = std::sqrt(a * b / (a + b));
-            st_.pairForce[p].setZero();
-            st_.pairTorqueJ[p].setZero();
+            if (carried) {
+                const std::size_t from = static_cast<std::size_t>(carriedStart[i] + (p - st_.pairStart[i]));
+                st_.pairForce[p] = carriedForce[from];
+                st_.pairTorqueJ[p] = carriedTorqueJ[from];
+            } else {
+                st_.pairForce[p].setZero();
+                st_.pairTorqueJ[p].setZero();
+            }
         }
+    }
+    std::vector<Vec3>().swap(carriedForce);
+    std::vector<Vec3>().swap(carriedTorqueJ);
 
     // ---- reverse index: for each j, the pairs (i, j) in increasing i ------------------------------------
     revStart_.assign(n + 1, 0);
@@ -256,6 +311,11 @@ void Simulation::buildNeighbours() {
     computePeriodicShifts(st_.position);
     buildWallCandidates();
     classifyFrozenSpheres();
+    // a sphere frozen again whose row and forces were carried stands as it was: its sum too, which the
+    // last pass that evaluated it made of the same pairs
+    if (carry && !frozen_.empty())
+        for (std::size_t i = 0; i < n; ++i)
+            if (frozen_[i] && keptRow[i] == 2) frozen_[i] = 2;
     balanceWork();
     st_.positionAtBuild = st_.position;
     for (Wall& wall : st_.walls) wall.displacementSinceBuild = Vec3::Zero();
@@ -410,7 +470,7 @@ void Simulation::findStillSpheres() {
 }
 
 std::size_t Simulation::frozenSphereCount() const {
-    return static_cast<std::size_t>(std::count(frozen_.begin(), frozen_.end(), std::uint8_t{1}));
+    return static_cast<std::size_t>(frozen_.size() - std::count(frozen_.begin(), frozen_.end(), std::uint8_t{0}));
 }
 
 std::pair<std::size_t, std::size_t> Simulation::rowsOf(const std::vector<std::size_t>& split, int t, int nt) const {

@@ -393,7 +393,9 @@ void Simulation::rebuildLaws() {
             anyDashpot_ |= wallLaw_[w * m + a].zetaNormal > 0 || wallLaw_[w * m + a].zetaShear > 0;
         }
     lawsDirty_ = false;
-    frozenPairsEvaluated_ = false; // their pairs' forces under the new laws: one pass writes them
+    // their pairs' forces under the new laws: one pass writes them, carried ones too
+    frozenPairsEvaluated_ = false;
+    for (std::uint8_t& f : frozen_) f = std::min<std::uint8_t>(f, 1);
 }
 
 std::int64_t Simulation::periodicImage(const Vec3& x) const { return st_.settings.imageOf(x); }
@@ -442,6 +444,7 @@ void Simulation::ensureReady() {
         st_.clumpPreviousOrientation = st_.clumpOrientation;
         for (Wall& wall : st_.walls) wall.lastMove.setZero();
     }
+    forgetFrozenSpheres(); // a changed scene (bodies, bonds, planes, skin) is searched whole
     buildNeighbours();
     ready_ = true;
     if (!st_.energyStarted) {

@@ -80,13 +80,16 @@ void Simulation::computePairForces() {
     const Vec3 periodicUnit = st_.settings.periodic() ? Vec3(Vec3::Unit(st_.settings.periodicAxis)) : Vec3(Vec3::Zero());
     const bool vectorLaw = vectorKernel_;
     rowWritten_.resize(st_.radius.size()); // sized when the scene was made ready: a no-op
-    // held spheres among held spheres, from the second pass after their classification (a rebuild
-    // zeroed the pair forces that the first pass writes again): their rows stay as they are
+    // held spheres among held spheres: their rows stay as they are where their forces stand, those
+    // carried over the last rebuild (2) from its first pass, the others (1) from the second (the rebuild
+    // zeroed the pair forces that the first pass writes again)
     const std::uint8_t* const still = still_.empty() ? nullptr : still_.data();
     // (not under -parallel: frozen_ may stand from a serial call before, and a process steps only its block)
-    const std::uint8_t* const frozen = frozenPairsEvaluated_ && !frozen_.empty() && !dist_ ? frozen_.data() : nullptr;
-    frozenSkippedThisStep_ = frozen != nullptr;
+    const std::uint8_t* const frozenFlags = !frozen_.empty() && !dist_ ? frozen_.data() : nullptr;
+    const std::uint8_t skipFrom = frozenFlags ? (frozenPairsEvaluated_ ? 1 : 2) : 0;
+    frozenSkipFromThisStep_ = skipFrom;
     frozenPairsEvaluated_ = true;
+    const auto frozenNow = [frozenFlags, skipFrom](std::size_t i) { return frozenFlags && frozenFlags[i] >= skipFrom; };
 
 #pragma omp parallel num_threads(threads)
     {
@@ -275,7 +278,7 @@ void Simulation::computePairForces() {
 
         // a row without lanes: only its walls can add anything
         const auto rowWithoutLanes = [&](std::size_t i) {
-            if (frozen && frozen[i]) return;
+            if (frozenNow(i)) return;
             if (st_.wallStart[i] == st_.wallStart[i + 1]) {
                 rowWritten_[i] = 0;
                 return;
@@ -287,7 +290,7 @@ void Simulation::computePairForces() {
         const auto [rowBegin, rowEnd] = rowsOf(forceSplit_, t, omp_get_num_threads());
         if (!vectorLaw) {
             for (std::size_t i = rowBegin; i < rowEnd; ++i) {
-                if (frozen && frozen[i]) continue;
+                if (frozenNow(i)) continue;
                 if (st_.pairStart[i] == st_.pairStart[i + 1]) {
                     rowWithoutLanes(i);
                     continue;
@@ -311,7 +314,7 @@ void Simulation::computePairForces() {
                 // a branch (whether a candidate touches is a coin toss to the branch predictor)
                 std::size_t used = 0;
                 for (std::size_t i = chunkBegin; i < chunkEnd; ++i) {
-                    if (frozen && frozen[i]) continue;
+                    if (frozenNow(i)) continue;
                     const Vec3 xi = st_.position[i];
                     const double ri = st_.radius[i];
                     for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
@@ -512,13 +515,14 @@ void Simulation::gatherAndIntegrate(bool keepPrevious) {
     const Vec3 domainMin = box.first, domainMax = box.second;
     const bool bounded = (domainMin.array() > -INFINITY).any() || (domainMax.array() < INFINITY).any();
     bool rebuild = false, broken = false;
-    const std::uint8_t* const frozen = frozenSkippedThisStep_ ? frozen_.data() : nullptr;
+    const std::uint8_t* const frozen = frozenSkipFromThisStep_ ? frozen_.data() : nullptr;
+    const std::uint8_t skipFrom = frozenSkipFromThisStep_;
 
 #pragma omp parallel num_threads(st_.settings.threads) reduction(|| : rebuild, broken)
     {
     const auto [rowBegin, rowEnd] = rowsOf(gatherSplit_, omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t j = rowBegin; j < rowEnd; ++j) {
-        if (frozen && frozen[j]) {
+        if (frozen && frozen[j] >= skipFrom) {
             // its sum is last pass's, which this one would repeat; held at rest, it does not move
             if (keepPrevious) {
                 st_.previousVelocity[j] = st_.velocity[j];

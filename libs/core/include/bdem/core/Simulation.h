@@ -100,6 +100,9 @@ public:
     /// fixed, zero velocity and spin, in no clump) with every pair partner held at rest too, and no wall
     /// or mirror image near them. Nothing about them or their pairs can change while that holds.
     std::size_t frozenSphereCount() const;
+    /// Rows the last neighbour rebuild copied rather than searched: frozen spheres with frozen spheres
+    /// only in the cells around them (for tests and benchmarks).
+    std::size_t rowsKeptAtLastRebuild() const { return rowsKeptAtLastRebuild_; }
 
     /// Register a sphere material; returns its index.
     int addMaterial(const Material& material);
@@ -407,11 +410,13 @@ private:
     /// wall to add (most spheres of a loose bed) writes neither, and the gather takes zero for it, which
     /// is what the row would have written: two memory streams fewer for a free sphere.
     std::vector<std::uint8_t> rowWritten_;
-    /// Per sphere, 1 where frozenSphereCount() counts it (empty when none is): the pair pass leaves its
-    /// row and the gather its sum as they were, which is what they would compute again. Classified at
-    /// every neighbour rebuild; skipped only from the second pass after it, since a rebuild zeroes the
-    /// pair forces that the first pass writes again.
+    /// Per sphere, non-zero where frozenSphereCount() counts it (empty when none is): the pair pass
+    /// leaves its row and the gather its sum as they were, which is what they would compute again.
+    /// Classified at every neighbour rebuild. 1: skipped from the second pass after it, since a rebuild
+    /// zeroes the pair forces that the first pass writes again; 2: its row and forces were carried over
+    /// the rebuild as they stood, so skipped from the first.
     std::vector<std::uint8_t> frozen_;
+    std::size_t rowsKeptAtLastRebuild_ = 0;
     /// Per sphere, 1 for a held sphere at rest (all degrees of freedom fixed, zero velocity and spin, in
     /// no clump); empty when there is none. Found at the start of every step() call: only a tool's
     /// calls between them can change it.
@@ -421,7 +426,8 @@ private:
         return st.clump[s] < 0 && st.dofs[s] == FixAll && st.velocity[s].isZero(0.0) && st.spin[s].isZero(0.0);
     }
     bool frozenPairsEvaluated_ = false; ///< a pair pass has run since frozen_ was classified
-    bool frozenSkippedThisStep_ = false; ///< this step's pair pass skipped them: so does its gather
+    /// The lowest frozen_ value this step's pair pass skipped (0: none): so does its gather.
+    std::uint8_t frozenSkipFromThisStep_ = 0;
     void classifyFrozenSpheres();
     /// After a sphere, clump or wall is added: the scene must be made ready again, and a ledger already
     /// started closes its balance afresh then.
