@@ -100,8 +100,8 @@ public:
     /// fixed, zero velocity and spin, in no clump) with every pair partner held at rest too, and no wall
     /// or mirror image near them. Nothing about them or their pairs can change while that holds.
     std::size_t frozenSphereCount() const;
-    /// Rows the last neighbour rebuild copied rather than searched: frozen spheres with frozen spheres
-    /// only in the cells around them (for tests and benchmarks).
+    /// Rows the last neighbour rebuild copied rather than searched: frozen spheres with only held spheres
+    /// at rest in the cells around them (for tests and benchmarks).
     std::size_t rowsKeptAtLastRebuild() const { return rowsKeptAtLastRebuild_; }
 
     /// Register a sphere material; returns its index.
