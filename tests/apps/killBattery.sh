@@ -29,13 +29,15 @@ cp -r "$source/stages/"[!.]* "$work/pristine/stages/"
 # the fixture's postProcessing folders, published by their stages
 cp -r "$source/postProcessing" "$work/pristine/"
 
-# each tool at the test preset, cut short where a run is long: the renames are the same
+# each tool at the test preset, cut short where a run is long: the renames are the same (placeSleeper's
+# relaxation on the bed's criteria alone: waiting for the sleeper to be at rest held every run to its
+# 0.5 s limit, 225 s of the battery's 265 s, with the same 7 kill points)
 test=(-set run.preset=test -threads "${BDEM_TEST_THREADS:-2}")
 fastArgs() {
   case "$1" in
     packBed) echo "-set rain.maxTime=0.01 -set rain.ratio=1 -set compaction.control=none -set relax.ratio=1" \
                   "-set relax.maxTime=0.5 -set packing.kineticDecay=0.9" ;;
-    placeSleeper) echo "-set fill.maxTime=0.01 -set relax.ratio=1 -set relax.maxTime=0.5 -set run.kineticDecay=0.9" ;;
+    placeSleeper) echo "-set fill.maxTime=0.01 -set relax.ratio=1 -set relax.maxTime=0.5 -set run.kineticDecay=0.9 -set relax.sleeperSpeed=0" ;;
     runCyclic) echo "-set load.frequency=1000 -set load.cycles=2 -set output.samplesPerCycle=4" ;;
     pushLateral) echo "-set push.displacement=0.0002 -set report.displacement=0.0001 -set report.window=0.0001 -set push.samples=10" \
                       "-set output.checkpointEvery=3" ;;
