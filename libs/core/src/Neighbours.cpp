@@ -296,15 +296,7 @@ void Simulation::buildNeighbours() {
     std::vector<Vec3>().swap(carriedForce);
     std::vector<Vec3>().swap(carriedTorqueJ);
 
-    // ---- reverse index: for each j, the pairs (i, j) in increasing i ------------------------------------
-    revStart_.assign(n + 1, 0);
-    for (std::size_t p = 0; p < pairs; ++p) ++revStart_[st_.pairJ[p] + 1];
-    std::partial_sum(revStart_.begin(), revStart_.end(), revStart_.begin());
-    revPair_.resize(pairs);
-    {
-        std::vector<std::int32_t> fill(revStart_.begin(), revStart_.end() - 1);
-        for (std::size_t p = 0; p < pairs; ++p) revPair_[fill[st_.pairJ[p]]++] = static_cast<std::int32_t>(p);
-    }
+    buildReverseIndex();
 
     // a sphere near a mirror plane looks for partners around its own image through the plane(s)
     buildMirrorPairs(forEachNear, rMax);
@@ -432,7 +424,28 @@ void Simulation::balanceWork() {
         if (frozen(s)) return 0.05;
         return 1.0 + (st_.pairStart[s + 1] - st_.pairStart[s]) + 1.5 * (st_.wallStart[s + 1] - st_.wallStart[s]);
     });
-    split(gatherSplit_, [&](std::size_t s) { return frozen(s) ? 0.05 : 2.0 + 0.5 * (revStart_[s + 1] - revStart_[s]); });
+    split(gatherSplit_, [&](std::size_t s) { return frozen(s) ? 0.05 : 1.0; });
+    collectHalos(first, n);
+}
+
+void Simulation::collectHalos(std::size_t first, std::size_t end) {
+    // every process holds the whole pair table, so a block's halo may start in another process's rows
+    const std::size_t blocks = forceSplit_.size() - 1;
+    std::vector<std::vector<std::int32_t>> halo(blocks);
+    for (std::size_t i = 0; i < end; ++i)
+        for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
+            const auto j = static_cast<std::size_t>(st_.pairJ[p]);
+            if (j < first || j >= end) continue;
+            const auto block = static_cast<std::size_t>(std::upper_bound(forceSplit_.begin() + 1, forceSplit_.end() - 1, j) -
+                                                        (forceSplit_.begin() + 1));
+            if (i < forceSplit_[block]) halo[block].push_back(p);
+        }
+    haloStart_.assign(blocks + 1, 0);
+    haloPair_.clear();
+    for (std::size_t b = 0; b < blocks; ++b) {
+        haloPair_.insert(haloPair_.end(), halo[b].begin(), halo[b].end());
+        haloStart_[b + 1] = static_cast<std::int32_t>(haloPair_.size());
+    }
 }
 
 void Simulation::classifyFrozenSpheres() {

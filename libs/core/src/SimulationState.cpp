@@ -381,9 +381,6 @@ void Simulation::buildReverseIndex() {
     revStart_.assign(n + 1, 0);
     for (std::size_t p = 0; p < pairs; ++p) ++revStart_[st_.pairJ[p] + 1];
     for (std::size_t k = 0; k < n; ++k) revStart_[k + 1] += revStart_[k];
-    revPair_.resize(pairs);
-    std::vector<std::int32_t> fill(revStart_.begin(), revStart_.end() - 1);
-    for (std::size_t p = 0; p < pairs; ++p) revPair_[fill[st_.pairJ[p]]++] = static_cast<std::int32_t>(p);
 }
 
 void Simulation::deriveBondsAndFreeSpheres() {

@@ -1,6 +1,6 @@
-// One time step: contact forces per pair (row owner computes, stores the pair force), gather per body in
-// a fixed order, central-difference integration, clumps, walls. See Simulation.h for the determinism
-// argument.
+// One time step: contact forces per pair (the row's owner computes and stores the pair force, sums its
+// row and adds the reactions to its partners' sums), the halo pairs between blocks, mirror pairs,
+// central-difference integration, clumps, walls. See Simulation.h for the determinism argument.
 #include "Geometry.h"
 #include "Distribution.h"
 #include "LawLanes.h"
@@ -276,146 +276,183 @@ void Simulation::computePairForces() {
             }
         };
 
-        // a row without lanes: only its walls can add anything
+        // a row without lanes: only its walls can add anything (its partners' reactions come after it)
         const auto rowWithoutLanes = [&](std::size_t i) {
             if (frozenNow(i)) return;
             if (st_.wallStart[i] == st_.wallStart[i + 1]) {
-                rowWritten_[i] = 0;
+                st_.force[i].setZero();
+                st_.torque[i].setZero();
+                rowWritten_[i] = 1;
                 return;
             }
             Row row = beginRow(i);
             endRow(row);
         };
+        // Pair p's reaction on its partner j > i, if j is in this block (whose rows after i are passed
+        // already): a partner's sum takes them in decreasing i, as in one serial pass. The partners lie
+        // near i in space order, so their sums are in cache. A pair that does not touch holds +0, which
+        // would leave the sum as it is, and is skipped; a held partner keeps its sum as it stands.
+        const auto addReaction = [&](int p, std::size_t blockEnd) {
+            const auto j = static_cast<std::size_t>(st_.pairJ[p]);
+            if (j >= blockEnd || !st_.pairTouching[p] || frozenNow(j)) return;
+            st_.force[j] -= st_.pairForce[p];
+            st_.torque[j] += st_.pairTorqueJ[p];
+        };
+        const auto addReactions = [&](std::size_t i, std::size_t blockEnd) {
+            for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) addReaction(p, blockEnd);
+        };
 
-        const auto [rowBegin, rowEnd] = rowsOf(forceSplit_, t, omp_get_num_threads());
-        if (!vectorLaw) {
-            for (std::size_t i = rowBegin; i < rowEnd; ++i) {
-                if (frozenNow(i)) continue;
-                if (st_.pairStart[i] == st_.pairStart[i + 1]) {
-                    rowWithoutLanes(i);
-                    continue;
+        // Blocks, not threads, own the rows: should the runtime give fewer threads than asked, one thread
+        // passes several blocks, and each block's halo is still the one collected for it.
+        const auto blocks = static_cast<std::ptrdiff_t>(forceSplit_.size() - 1);
+#pragma omp for schedule(static, 1)
+        for (std::ptrdiff_t block = 0; block < blocks; ++block) {
+            const std::size_t rowBegin = forceSplit_[block], rowEnd = forceSplit_[block + 1];
+            if (!vectorLaw) {
+                for (std::size_t i = rowEnd; i-- > rowBegin;) {
+                    if (st_.pairStart[i] == st_.pairStart[i + 1]) {
+                        rowWithoutLanes(i);
+                    } else if (!frozenNow(i)) {
+                        Row row = beginRow(i);
+                        for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) scalarPair(row, p);
+                        endRow(row);
+                    }
+                    addReactions(i, rowEnd);
                 }
-                Row row = beginRow(i);
-                for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) scalarPair(row, p);
-                endRow(row);
-            }
-        } else {
-            LaneScratch& scratch = laneScratch;
-            for (std::size_t chunkBegin = rowBegin; chunkBegin < rowEnd;) {
-                // a chunk of whole rows, of about kChunkCandidates candidate pairs
-                const int firstPair = st_.pairStart[chunkBegin];
-                std::size_t chunkEnd = chunkBegin + 1;
-                while (chunkEnd < rowEnd && st_.pairStart[chunkEnd + 1] - firstPair <= kChunkCandidates) ++chunkEnd;
-                const std::size_t candidates = static_cast<std::size_t>(st_.pairStart[chunkEnd] - firstPair);
-                scratch.block.reserve(candidates + lanes::kWidth);
-                scratch.lanePair.resize(candidates + lanes::kWidth);
-                scratch.laneRow.resize(candidates + lanes::kWidth);
-                // 1. a lane for each candidate that touches, is bonded or touched until now, chosen without
-                // a branch (whether a candidate touches is a coin toss to the branch predictor)
-                std::size_t used = 0;
-                for (std::size_t i = chunkBegin; i < chunkEnd; ++i) {
-                    if (frozenNow(i)) continue;
-                    const Vec3 xi = st_.position[i];
-                    const double ri = st_.radius[i];
-                    for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
+            } else {
+                LaneScratch& scratch = laneScratch;
+                for (std::size_t chunkEnd = rowEnd; chunkEnd > rowBegin;) {
+                    // a chunk of whole rows, of about kChunkCandidates candidate pairs, from the block's end down
+                    const int lastPair = st_.pairStart[chunkEnd];
+                    std::size_t chunkBegin = chunkEnd - 1;
+                    while (chunkBegin > rowBegin && lastPair - st_.pairStart[chunkBegin - 1] <= kChunkCandidates) --chunkBegin;
+                    const int firstPair = st_.pairStart[chunkBegin];
+                    const std::size_t candidates = static_cast<std::size_t>(lastPair - firstPair);
+                    scratch.block.reserve(candidates + lanes::kWidth);
+                    scratch.lanePair.resize(candidates + lanes::kWidth);
+                    scratch.laneRow.resize(candidates + lanes::kWidth);
+                    // 1. a lane for each candidate that touches, is bonded or touched until now, chosen without
+                    // a branch (whether a candidate touches is a coin toss to the branch predictor)
+                    std::size_t used = 0;
+                    for (std::size_t i = chunkBegin; i < chunkEnd; ++i) {
+                        if (frozenNow(i)) continue;
+                        const Vec3 xi = st_.position[i];
+                        const double ri = st_.radius[i];
+                        for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
+                            const std::int32_t j = st_.pairJ[p];
+                            Vec3 d = st_.position[j] - xi;
+                            if (pairShift) d -= pairShift[p] * periodicUnit;
+                            const double reach = ri + st_.radius[j];
+                            const bool bonded = kBonds && st_.pairBond[p] >= 0;
+                            scratch.lanePair[used] = p;
+                            scratch.laneRow[used] = static_cast<std::int32_t>(i);
+                            used += static_cast<std::size_t>(bonded | (d.squaredNorm() < reach * reach) | (st_.pairTouching[p] != 0));
+                        }
+                    }
+                    // 2. the lanes' inputs, exactly as the scalar law reads them
+                    for (std::size_t k = 0; k < used; ++k) {
+                        const int p = scratch.lanePair[k];
+                        const std::size_t i = static_cast<std::size_t>(scratch.laneRow[k]);
                         const std::int32_t j = st_.pairJ[p];
-                        Vec3 d = st_.position[j] - xi;
+                        Vec3 d = st_.position[j] - st_.position[i];
                         if (pairShift) d -= pairShift[p] * periodicUnit;
-                        const double reach = ri + st_.radius[j];
+                        const Vec3 vi = st_.velocity[i], wi = st_.spin[i], vj = st_.velocity[j], wj = st_.spin[j];
+                        const Vec3 shear = st_.pairShear[p];
+                        const ContactLaw& law = pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount + st_.material[j]];
+                        double* const lane = scratch.block.lane(k);
+                        const auto put = [lane](lanes::Field f, double value) { lane[f * lanes::kWidth] = value; };
+                        using namespace lanes;
+                        put(Dx, d.x()), put(Dy, d.y()), put(Dz, d.z()), put(Dist2, d.squaredNorm());
+                        put(Ri, st_.radius[i]), put(Rj, st_.radius[j]);
+                        put(Vix, vi.x()), put(Viy, vi.y()), put(Viz, vi.z());
+                        put(Wix, wi.x()), put(Wiy, wi.y()), put(Wiz, wi.z());
+                        put(Vjx, vj.x()), put(Vjy, vj.y()), put(Vjz, vj.z());
+                        put(Wjx, wj.x()), put(Wjy, wj.y()), put(Wjz, wj.z());
+                        put(Sx, shear.x()), put(Sy, shear.y()), put(Sz, shear.z());
+                        put(Kn, law.kn), put(Ks, law.ks), put(Mu, law.mu);
+                        if constexpr (kDashpot) {
+                            put(DashpotNormal, law.dashpotNormal), put(DashpotShear, law.dashpotShear);
+                            put(RootEffectiveMass, st_.pairRootEffectiveMass[p]);
+                        }
+                        if constexpr (kBonds) put(Bonded, st_.pairBond[p] >= 0 ? 1.0 : 0.0);
+                    }
+                    // the last pack is filled up with copies of the first lane, whose results nobody reads
+                    const std::size_t packed = (used + lanes::kWidth - 1) / lanes::kWidth * lanes::kWidth;
+                    for (std::size_t k = used; k < packed; ++k)
+                        for (int f = 0; f < lanes::FieldCount; ++f) scratch.block.lane(k)[f * lanes::kWidth] = scratch.block.lane(0)[f * lanes::kWidth];
+                    // 3. the law on all lanes at once
+                    lanes::lawOnLanes<kDashpot, kEnergy, kBonds>(scratch.block, packed, dt, avx2Kernel_);
+                    // 4. each row takes its lanes' results in pair order, as the scalar kernel adds them; the
+                    // lanes of a contact that opens or a bond that breaks go to the scalar law instead
+                    std::size_t next = chunkBegin; // the first row of the chunk not begun yet
+                    Row row{};
+                    for (std::size_t k = 0; k < used; ++k) {
+                        const std::size_t i = static_cast<std::size_t>(scratch.laneRow[k]);
+                        if (next <= i) {
+                            if (next > chunkBegin) endRow(row);
+                            while (next < i) rowWithoutLanes(next++);
+                            row = beginRow(next++);
+                        }
+                        const int p = scratch.lanePair[k];
+                        const std::int32_t j = st_.pairJ[p];
+                        const double* const lane = scratch.block.lane(k);
+                        const auto get = [lane](lanes::Field f) { return lane[f * lanes::kWidth]; };
+                        using namespace lanes;
+                        const double reach = row.ri + st_.radius[j];
                         const bool bonded = kBonds && st_.pairBond[p] >= 0;
-                        scratch.lanePair[used] = p;
-                        scratch.laneRow[used] = static_cast<std::int32_t>(i);
-                        used += static_cast<std::size_t>(bonded | (d.squaredNorm() < reach * reach) | (st_.pairTouching[p] != 0));
-                    }
-                }
-                // 2. the lanes' inputs, exactly as the scalar law reads them
-                for (std::size_t k = 0; k < used; ++k) {
-                    const int p = scratch.lanePair[k];
-                    const std::size_t i = static_cast<std::size_t>(scratch.laneRow[k]);
-                    const std::int32_t j = st_.pairJ[p];
-                    Vec3 d = st_.position[j] - st_.position[i];
-                    if (pairShift) d -= pairShift[p] * periodicUnit;
-                    const Vec3 vi = st_.velocity[i], wi = st_.spin[i], vj = st_.velocity[j], wj = st_.spin[j];
-                    const Vec3 shear = st_.pairShear[p];
-                    const ContactLaw& law = pairLaw_[static_cast<std::size_t>(st_.material[i]) * materialCount + st_.material[j]];
-                    double* const lane = scratch.block.lane(k);
-                    const auto put = [lane](lanes::Field f, double value) { lane[f * lanes::kWidth] = value; };
-                    using namespace lanes;
-                    put(Dx, d.x()), put(Dy, d.y()), put(Dz, d.z()), put(Dist2, d.squaredNorm());
-                    put(Ri, st_.radius[i]), put(Rj, st_.radius[j]);
-                    put(Vix, vi.x()), put(Viy, vi.y()), put(Viz, vi.z());
-                    put(Wix, wi.x()), put(Wiy, wi.y()), put(Wiz, wi.z());
-                    put(Vjx, vj.x()), put(Vjy, vj.y()), put(Vjz, vj.z());
-                    put(Wjx, wj.x()), put(Wjy, wj.y()), put(Wjz, wj.z());
-                    put(Sx, shear.x()), put(Sy, shear.y()), put(Sz, shear.z());
-                    put(Kn, law.kn), put(Ks, law.ks), put(Mu, law.mu);
-                    if constexpr (kDashpot) {
-                        put(DashpotNormal, law.dashpotNormal), put(DashpotShear, law.dashpotShear);
-                        put(RootEffectiveMass, st_.pairRootEffectiveMass[p]);
-                    }
-                    if constexpr (kBonds) put(Bonded, st_.pairBond[p] >= 0 ? 1.0 : 0.0);
-                }
-                // the last pack is filled up with copies of the first lane, whose results nobody reads
-                const std::size_t packed = (used + lanes::kWidth - 1) / lanes::kWidth * lanes::kWidth;
-                for (std::size_t k = used; k < packed; ++k)
-                    for (int f = 0; f < lanes::FieldCount; ++f) scratch.block.lane(k)[f * lanes::kWidth] = scratch.block.lane(0)[f * lanes::kWidth];
-                // 3. the law on all lanes at once
-                lanes::lawOnLanes<kDashpot, kEnergy, kBonds>(scratch.block, packed, dt, avx2Kernel_);
-                // 4. each row takes its lanes' results in pair order, as the scalar kernel adds them; the
-                // lanes of a contact that opens or a bond that breaks go to the scalar law instead
-                std::size_t next = chunkBegin; // the first row of the chunk not begun yet
-                Row row{};
-                for (std::size_t k = 0; k < used; ++k) {
-                    const std::size_t i = static_cast<std::size_t>(scratch.laneRow[k]);
-                    if (next <= i) {
-                        if (next > chunkBegin) endRow(row);
-                        while (next < i) rowWithoutLanes(next++);
-                        row = beginRow(next++);
-                    }
-                    const int p = scratch.lanePair[k];
-                    const std::int32_t j = st_.pairJ[p];
-                    const double* const lane = scratch.block.lane(k);
-                    const auto get = [lane](lanes::Field f) { return lane[f * lanes::kWidth]; };
-                    using namespace lanes;
-                    const double reach = row.ri + st_.radius[j];
-                    const bool bonded = kBonds && st_.pairBond[p] >= 0;
-                    if (!bonded && !(get(Dist2) < reach * reach)) {
-                        scalarPair(row, p);
-                        continue;
-                    }
-                    if constexpr (kBonds) {
-                        // a bond that breaks this step: the scalar law records it from the state as it was
-                        if (bonded && contact::bondFate(get(Normal), get(ShearMagnitude), st_.bonds[st_.pairBond[p]].strength) !=
-                                          contact::BondFate::Holds) {
+                        if (!bonded && !(get(Dist2) < reach * reach)) {
                             scalarPair(row, p);
                             continue;
                         }
+                        if constexpr (kBonds) {
+                            // a bond that breaks this step: the scalar law records it from the state as it was
+                            if (bonded && contact::bondFate(get(Normal), get(ShearMagnitude), st_.bonds[st_.pairBond[p]].strength) !=
+                                              contact::BondFate::Holds) {
+                                scalarPair(row, p);
+                                continue;
+                            }
+                        }
+                        const double overlap = get(Overlap), smaller = std::min(row.ri, st_.radius[j]);
+                        if (overlap > maxOverlap * smaller && overlap / smaller > alarm.ratio)
+                            alarm = OverlapAlarm{static_cast<int>(i), j, overlap / smaller};
+                        st_.pairTouching[p] = 1;
+                        // held spheres at rest: their spring as it was, and no slip (as in scalarPair)
+                        const bool resting = still && still[i] && still[j];
+                        if (!resting) st_.pairShear[p] = Vec3(get(Sx), get(Sy), get(Sz));
+                        const Vec3 f(get(Fx), get(Fy), get(Fz));
+                        st_.pairForce[p] = f;
+                        st_.pairTorqueJ[p] = Vec3(get(TjX), get(TjY), get(TjZ));
+                        row.fi += f;
+                        row.ti[0] += get(TiX);
+                        row.ti[1] += get(TiY);
+                        row.ti[2] += get(TiZ);
+                        if (kEnergy && !resting) {
+                            if (get(Capped) != 0) row.tally.friction += get(SlipWork);
+                            if constexpr (kDashpot) row.tally.dashpot += get(DashpotWork);
+                        }
                     }
-                    const double overlap = get(Overlap), smaller = std::min(row.ri, st_.radius[j]);
-                    if (overlap > maxOverlap * smaller && overlap / smaller > alarm.ratio)
-                        alarm = OverlapAlarm{static_cast<int>(i), j, overlap / smaller};
-                    st_.pairTouching[p] = 1;
-                    // held spheres at rest: their spring as it was, and no slip (as in scalarPair)
-                    const bool resting = still && still[i] && still[j];
-                    if (!resting) st_.pairShear[p] = Vec3(get(Sx), get(Sy), get(Sz));
-                    const Vec3 f(get(Fx), get(Fy), get(Fz));
-                    st_.pairForce[p] = f;
-                    st_.pairTorqueJ[p] = Vec3(get(TjX), get(TjY), get(TjZ));
-                    row.fi += f;
-                    row.ti[0] += get(TiX);
-                    row.ti[1] += get(TiY);
-                    row.ti[2] += get(TiZ);
-                    if (kEnergy && !resting) {
-                        if (get(Capped) != 0) row.tally.friction += get(SlipWork);
-                        if constexpr (kDashpot) row.tally.dashpot += get(DashpotWork);
+                    if (next > chunkBegin) endRow(row);
+                    while (next < chunkEnd) rowWithoutLanes(next++);
+                    // the reactions, rows in decreasing order: a row's lanes, or a held row's stored forces
+                std::size_t lane = used;
+                for (std::size_t i = chunkEnd; i-- > chunkBegin;) {
+                    if (frozenNow(i)) {
+                        addReactions(i, rowEnd);
+                        continue;
                     }
+                    for (; lane > 0 && static_cast<std::size_t>(scratch.laneRow[lane - 1]) == i; --lane)
+                        addReaction(scratch.lanePair[lane - 1], rowEnd);
                 }
-                if (next > chunkBegin) endRow(row);
-                while (next < chunkEnd) rowWithoutLanes(next++);
-                chunkBegin = chunkEnd;
+                    chunkEnd = chunkBegin;
+                }
             }
         }
         alarms_[t] = alarm;
+        // under -parallel the halos wait for the other processes' pair forces (advance)
+        if (!dist_) {
+#pragma omp for schedule(static, 1)
+            for (std::ptrdiff_t block = 0; block < blocks; ++block) addHaloReactions(static_cast<std::size_t>(block));
+        }
     }
     if constexpr (kBonds) {
         std::vector<BondBreak> fresh;
@@ -505,6 +542,22 @@ void Simulation::computeMirrorForces() {
     }
 }
 
+void Simulation::addHaloReactions(std::size_t block) {
+    const std::uint8_t* const frozen = frozenSkipFromThisStep_ ? frozen_.data() : nullptr;
+    const std::uint8_t skipFrom = frozenSkipFromThisStep_;
+    // Decreasing pair order is decreasing i for each sphere, after the block's own rows (all later ones).
+    // Under -parallel another process's pair brings its force but not its touching flag, so every halo
+    // pair is added: one that does not touch adds +0, which leaves a sum as it is (a sum that starts from
+    // +0 never holds -0).
+    for (std::int32_t h = haloStart_[block + 1]; h-- > haloStart_[block];) {
+        const std::int32_t p = haloPair_[h];
+        const std::int32_t j = st_.pairJ[p];
+        if (frozen && frozen[j] >= skipFrom) continue;
+        st_.force[j] -= st_.pairForce[p];
+        st_.torque[j] += st_.pairTorqueJ[p];
+    }
+}
+
 void Simulation::gatherAndIntegrate(bool keepPrevious) {
     const double dt = st_.timeStep;
     const double alpha = st_.settings.localDamping;
@@ -530,18 +583,8 @@ void Simulation::gatherAndIntegrate(bool keepPrevious) {
             }
             continue;
         }
-        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-        if (rowWritten_[j]) {
-            f = st_.force[j];
-            t = st_.torque[j];
-        }
-        for (int q = revStart_[j]; q < revStart_[j + 1]; ++q) {
-            const std::int32_t p = revPair_[q];
-            f -= st_.pairForce[p];
-            t += st_.pairTorqueJ[p];
-        }
-        st_.force[j] = f;
-        st_.torque[j] = t;
+        // the pass and the halo have summed its row, its column and its mirror pairs
+        const Vec3 f = st_.force[j], t = st_.torque[j];
         if (st_.clump[j] >= 0) continue;
         const unsigned dofs = st_.dofs[j];
         const Vec3 total = f + st_.mass[j] * g;
@@ -825,11 +868,16 @@ void Simulation::advance(std::int64_t count) {
         if (dist_) exchangeGhosts();
         (this->*kernel)();
         book(Phase::PairForces);
+        if (dist_) {
+            exchangeCrossPairs();
+            const auto blocks = static_cast<std::ptrdiff_t>(forceSplit_.size() - 1);
+#pragma omp parallel for schedule(static, 1) num_threads(st_.settings.threads)
+            for (std::ptrdiff_t block = 0; block < blocks; ++block) addHaloReactions(static_cast<std::size_t>(block));
+        }
         if (mirrorKernel) {
             (this->*mirrorKernel)();
             book(Phase::MirrorPairs);
         }
-        if (dist_) exchangeCrossPairs();
         const bool keepPrevious = energyOn && (k + 1 == count || (st_.steps + 1) % st_.settings.guardInterval == 0);
         gatherAndIntegrate(keepPrevious);
         if (dist_) shareSharedClumps(); // with the loads, before the clumps move

@@ -2,9 +2,13 @@
 // The DEM engine: spheres, bonded clusters, rigid clumps, walls; linear contact with Coulomb friction,
 // contact bonds, local damping, central-difference integration, linked-cell Verlet neighbour lists.
 //
-// Determinism: every force is computed once per contact and gathered per body in a fixed order (pairs
-// sorted by (i, j); each body sums its own row, then its column), so the state after any number of steps
-// is bit-identical for any thread count. No atomics are used in the step.
+// Determinism: every force is computed once per contact and summed per body in a fixed order (pairs
+// sorted by (i, j), i < j; each body sums its own row in pair order, then its column in decreasing i,
+// then its mirror pairs), so the state after any number of steps is bit-identical for any thread count
+// or process count. The rows are passed in decreasing order, so a row adds its pairs' reactions straight
+// into its partners' sums (whose rows have been passed already), which stay in cache; only the pairs
+// that reach into a later thread block are added after the pass (the block's halo). No atomics are used
+// in the step.
 
 #include "bdem/core/Material.h"
 #include "bdem/core/MassProperties.h"
@@ -342,6 +346,10 @@ private:
     void computeMirrorForces();
     template <bool kBonds, bool kDashpot, bool kEnergy>
     void computePairForces();
+    /// haloStart_ and haloPair_ for the blocks of forceSplit_, which cover this process's rows [first, end).
+    void collectHalos(std::size_t first, std::size_t end);
+    /// The reactions of block b's halo pairs on its spheres, after every row has been passed.
+    void addHaloReactions(std::size_t block);
     void gatherAndIntegrate(bool keepPrevious);
     /// Split [0, n) into `threads` blocks of about equal work, from a per-item cost prefix sum.
     void balanceWork();
@@ -404,11 +412,14 @@ private:
     std::vector<std::pair<std::int32_t, ClumpLoad>> clumpLoads_;
     std::size_t brokenTension_ = 0, brokenShear_ = 0;
     std::vector<std::vector<std::int32_t>> bondPartners_; ///< per sphere: bonded partners j > i
-    std::vector<std::int32_t> revStart_, revPair_; ///< per sphere j: pairs (i, j) with i < j
+    std::vector<std::int32_t> revStart_; ///< per sphere j: where its pairs (i, j), i < j, would start in a column index
     std::vector<std::size_t> forceSplit_, gatherSplit_; ///< work-balanced row blocks per thread
-    /// Per sphere, this step: 1 when the pair pass wrote its force and torque. A row with no lane and no
-    /// wall to add (most spheres of a loose bed) writes neither, and the gather takes zero for it, which
-    /// is what the row would have written: two memory streams fewer for a free sphere.
+    /// Per block of forceSplit_: the pairs (i, j) with j in the block and i before it, in increasing
+    /// pair order. Their reactions are added to j after the pass (in decreasing order, as a serial pass
+    /// adds them), since the row that computes them belongs to another thread or process.
+    std::vector<std::int32_t> haloStart_, haloPair_;
+    /// Per sphere: 1 once the pair pass has written its force and torque (every row it passes, a held
+    /// one excepted); the mirror pairs start a sphere without it from zero.
     std::vector<std::uint8_t> rowWritten_;
     /// Per sphere, non-zero where frozenSphereCount() counts it (empty when none is): the pair pass
     /// leaves its row and the gather its sum as they were, which is what they would compute again.
