@@ -276,9 +276,24 @@ void Simulation::computePairForces() {
             }
         };
 
-        // a row without lanes: only its walls can add anything (its partners' reactions come after it)
+        std::size_t blockEnd = 0; // the end of the block being passed
+        // Pair p's reaction on its partner j > i, if j is in this block (whose rows after i are passed
+        // already): a partner's sum takes them in decreasing i, as in one serial pass. The partners lie
+        // near i in space order, so their sums are in cache. A pair that does not touch holds +0, which
+        // would leave the sum as it is, and is skipped; a held partner keeps its sum as it stands.
+        const auto addReaction = [&](int p) {
+            const auto j = static_cast<std::size_t>(st_.pairJ[p]);
+            if (j >= blockEnd || !st_.pairTouching[p] || frozenNow(j)) return;
+            st_.force[j] -= st_.pairForce[p];
+            st_.torque[j] += st_.pairTorqueJ[p];
+        };
+        // a row without lanes: only its walls can add anything (its partners' reactions come after it);
+        // a held row's pairs keep their forces, which its partners take as before
         const auto rowWithoutLanes = [&](std::size_t i) {
-            if (frozenNow(i)) return;
+            if (frozenNow(i)) {
+                for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) addReaction(p);
+                return;
+            }
             if (st_.wallStart[i] == st_.wallStart[i + 1]) {
                 st_.force[i].setZero();
                 st_.torque[i].setZero();
@@ -288,36 +303,29 @@ void Simulation::computePairForces() {
             Row row = beginRow(i);
             endRow(row);
         };
-        // Pair p's reaction on its partner j > i, if j is in this block (whose rows after i are passed
-        // already): a partner's sum takes them in decreasing i, as in one serial pass. The partners lie
-        // near i in space order, so their sums are in cache. A pair that does not touch holds +0, which
-        // would leave the sum as it is, and is skipped; a held partner keeps its sum as it stands.
-        const auto addReaction = [&](int p, std::size_t blockEnd) {
-            const auto j = static_cast<std::size_t>(st_.pairJ[p]);
-            if (j >= blockEnd || !st_.pairTouching[p] || frozenNow(j)) return;
-            st_.force[j] -= st_.pairForce[p];
-            st_.torque[j] += st_.pairTorqueJ[p];
-        };
-        const auto addReactions = [&](std::size_t i, std::size_t blockEnd) {
-            for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) addReaction(p, blockEnd);
-        };
 
         // Blocks, not threads, own the rows: should the runtime give fewer threads than asked, one thread
-        // passes several blocks, and each block's halo is still the one collected for it.
+        // passes several blocks, and each block's halo is still the one collected for it. The rows, and
+        // the chunks' rows, go downwards, a row's few pairs upwards: so the pair columns are read in one
+        // direction line by line, which the memory prefetchers follow (chunks passed downwards but each
+        // chunk's rows upwards ran 0.8x as fast on the 20k bed).
         const auto blocks = static_cast<std::ptrdiff_t>(forceSplit_.size() - 1);
 #pragma omp for schedule(static, 1)
         for (std::ptrdiff_t block = 0; block < blocks; ++block) {
             const std::size_t rowBegin = forceSplit_[block], rowEnd = forceSplit_[block + 1];
+            blockEnd = rowEnd;
             if (!vectorLaw) {
                 for (std::size_t i = rowEnd; i-- > rowBegin;) {
-                    if (st_.pairStart[i] == st_.pairStart[i + 1]) {
+                    if (st_.pairStart[i] == st_.pairStart[i + 1] || frozenNow(i)) {
                         rowWithoutLanes(i);
-                    } else if (!frozenNow(i)) {
-                        Row row = beginRow(i);
-                        for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) scalarPair(row, p);
-                        endRow(row);
+                        continue;
                     }
-                    addReactions(i, rowEnd);
+                    Row row = beginRow(i);
+                    for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) {
+                        scalarPair(row, p);
+                        addReaction(p);
+                    }
+                    endRow(row);
                 }
             } else {
                 LaneScratch& scratch = laneScratch;
@@ -334,7 +342,7 @@ void Simulation::computePairForces() {
                     // 1. a lane for each candidate that touches, is bonded or touched until now, chosen without
                     // a branch (whether a candidate touches is a coin toss to the branch predictor)
                     std::size_t used = 0;
-                    for (std::size_t i = chunkBegin; i < chunkEnd; ++i) {
+                    for (std::size_t i = chunkEnd; i-- > chunkBegin;) {
                         if (frozenNow(i)) continue;
                         const Vec3 xi = st_.position[i];
                         const double ri = st_.radius[i];
@@ -382,16 +390,17 @@ void Simulation::computePairForces() {
                         for (int f = 0; f < lanes::FieldCount; ++f) scratch.block.lane(k)[f * lanes::kWidth] = scratch.block.lane(0)[f * lanes::kWidth];
                     // 3. the law on all lanes at once
                     lanes::lawOnLanes<kDashpot, kEnergy, kBonds>(scratch.block, packed, dt, avx2Kernel_);
-                    // 4. each row takes its lanes' results in pair order, as the scalar kernel adds them; the
-                    // lanes of a contact that opens or a bond that breaks go to the scalar law instead
-                    std::size_t next = chunkBegin; // the first row of the chunk not begun yet
+                    // 4. each row (in decreasing order) takes its lanes' results in pair order, as the scalar
+                    // kernel adds them, and adds their reactions to its partners; the lanes of a contact that opens
+                    // or a bond that breaks go to the scalar law instead
+                    std::size_t next = chunkEnd; // the rows from here up are begun
                     Row row{};
                     for (std::size_t k = 0; k < used; ++k) {
                         const std::size_t i = static_cast<std::size_t>(scratch.laneRow[k]);
-                        if (next <= i) {
-                            if (next > chunkBegin) endRow(row);
-                            while (next < i) rowWithoutLanes(next++);
-                            row = beginRow(next++);
+                        if (i < next) {
+                            if (next < chunkEnd) endRow(row);
+                            while (next > i + 1) rowWithoutLanes(--next);
+                            row = beginRow(--next);
                         }
                         const int p = scratch.lanePair[k];
                         const std::int32_t j = st_.pairJ[p];
@@ -402,6 +411,7 @@ void Simulation::computePairForces() {
                         const bool bonded = kBonds && st_.pairBond[p] >= 0;
                         if (!bonded && !(get(Dist2) < reach * reach)) {
                             scalarPair(row, p);
+                            addReaction(p);
                             continue;
                         }
                         if constexpr (kBonds) {
@@ -409,6 +419,7 @@ void Simulation::computePairForces() {
                             if (bonded && contact::bondFate(get(Normal), get(ShearMagnitude), st_.bonds[st_.pairBond[p]].strength) !=
                                               contact::BondFate::Holds) {
                                 scalarPair(row, p);
+                                addReaction(p);
                                 continue;
                             }
                         }
@@ -430,19 +441,10 @@ void Simulation::computePairForces() {
                             if (get(Capped) != 0) row.tally.friction += get(SlipWork);
                             if constexpr (kDashpot) row.tally.dashpot += get(DashpotWork);
                         }
+                        addReaction(p);
                     }
-                    if (next > chunkBegin) endRow(row);
-                    while (next < chunkEnd) rowWithoutLanes(next++);
-                    // the reactions, rows in decreasing order: a row's lanes, or a held row's stored forces
-                std::size_t lane = used;
-                for (std::size_t i = chunkEnd; i-- > chunkBegin;) {
-                    if (frozenNow(i)) {
-                        addReactions(i, rowEnd);
-                        continue;
-                    }
-                    for (; lane > 0 && static_cast<std::size_t>(scratch.laneRow[lane - 1]) == i; --lane)
-                        addReaction(scratch.lanePair[lane - 1], rowEnd);
-                }
+                    if (next < chunkEnd) endRow(row);
+                    while (next > chunkBegin) rowWithoutLanes(--next);
                     chunkEnd = chunkBegin;
                 }
             }
