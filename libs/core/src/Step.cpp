@@ -66,6 +66,18 @@ template <bool kDashpot, bool kEnergy>
 
 } // namespace
 
+inline void Simulation::addReactionTo(std::size_t j, int p) {
+    if (rowWritten_[j]) {
+        st_.force[j] -= st_.pairForce[p];
+        st_.torque[j] += st_.pairTorqueJ[p];
+        return;
+    }
+    // +0 - f, as the sum of a row that wrote zero would be
+    st_.force[j] = Vec3::Zero() - st_.pairForce[p];
+    st_.torque[j] = Vec3::Zero() + st_.pairTorqueJ[p];
+    rowWritten_[j] = 1;
+}
+
 template <bool kBonds, bool kDashpot, bool kEnergy>
 void Simulation::computePairForces() {
     const std::size_t materialCount = st_.materials.size();
@@ -284,20 +296,18 @@ void Simulation::computePairForces() {
         const auto addReaction = [&](int p) {
             const auto j = static_cast<std::size_t>(st_.pairJ[p]);
             if (j >= blockEnd || !st_.pairTouching[p] || frozenNow(j)) return;
-            st_.force[j] -= st_.pairForce[p];
-            st_.torque[j] += st_.pairTorqueJ[p];
+            addReactionTo(j, p);
         };
-        // a row without lanes: only its walls can add anything (its partners' reactions come after it);
-        // a held row's pairs keep their forces, which its partners take as before
+        // a row without lanes: only its walls can add anything (its partners' reactions come after it,
+        // and a row that writes nothing starts from zero when one does); a held row's pairs keep their
+        // forces, which its partners take as before
         const auto rowWithoutLanes = [&](std::size_t i) {
             if (frozenNow(i)) {
                 for (int p = st_.pairStart[i]; p < st_.pairStart[i + 1]; ++p) addReaction(p);
                 return;
             }
             if (st_.wallStart[i] == st_.wallStart[i + 1]) {
-                st_.force[i].setZero();
-                st_.torque[i].setZero();
-                rowWritten_[i] = 1;
+                rowWritten_[i] = 0;
                 return;
             }
             Row row = beginRow(i);
@@ -555,8 +565,7 @@ void Simulation::addHaloReactions(std::size_t block) {
         const std::int32_t p = haloPair_[h];
         const std::int32_t j = st_.pairJ[p];
         if (frozen && frozen[j] >= skipFrom) continue;
-        st_.force[j] -= st_.pairForce[p];
-        st_.torque[j] += st_.pairTorqueJ[p];
+        addReactionTo(static_cast<std::size_t>(j), p);
     }
 }
 
@@ -585,8 +594,16 @@ void Simulation::gatherAndIntegrate(bool keepPrevious) {
             }
             continue;
         }
-        // the pass and the halo have summed its row, its column and its mirror pairs
-        const Vec3 f = st_.force[j], t = st_.torque[j];
+        // the pass and the halo have summed its row, its column and its mirror pairs, where any wrote;
+        // the sum of a sphere that nothing touched is zero (clumps and the tools read it)
+        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+        if (rowWritten_[j]) {
+            f = st_.force[j];
+            t = st_.torque[j];
+        } else {
+            st_.force[j] = f;
+            st_.torque[j] = t;
+        }
         if (st_.clump[j] >= 0) continue;
         const unsigned dofs = st_.dofs[j];
         const Vec3 total = f + st_.mass[j] * g;

@@ -350,6 +350,9 @@ private:
     void collectHalos(std::size_t first, std::size_t end);
     /// The reactions of block b's halo pairs on its spheres, after every row has been passed.
     void addHaloReactions(std::size_t block);
+    /// Pair p's force and torque on j, added to j's sum; a sphere whose row wrote nothing (most of a
+    /// loose bed) starts from zero, so that a free sphere costs no force stream.
+    void addReactionTo(std::size_t j, int p);
     void gatherAndIntegrate(bool keepPrevious);
     /// Split [0, n) into `threads` blocks of about equal work, from a per-item cost prefix sum.
     void balanceWork();
@@ -418,8 +421,10 @@ private:
     /// pair order. Their reactions are added to j after the pass (in decreasing order, as a serial pass
     /// adds them), since the row that computes them belongs to another thread or process.
     std::vector<std::int32_t> haloStart_, haloPair_;
-    /// Per sphere: 1 once the pair pass has written its force and torque (every row it passes, a held
-    /// one excepted); the mirror pairs start a sphere without it from zero.
+    /// Per sphere, this step: 1 when the pair pass wrote its force and torque (its row, or a partner's
+    /// reaction). A row with no lane and no wall to add (most spheres of a loose bed) writes neither, and
+    /// a reaction, a mirror pair or the gather takes zero for it, which is what the row would have
+    /// written: two memory streams fewer for a free sphere.
     std::vector<std::uint8_t> rowWritten_;
     /// Per sphere, non-zero where frozenSphereCount() counts it (empty when none is): the pair pass
     /// leaves its row and the gather its sum as they were, which is what they would compute again.
